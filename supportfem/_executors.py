@@ -188,7 +188,7 @@ def run_task(task: StudyTask) -> dict[str, Any]:
         kw = dict(task.solve_options)
         kw.update(task.design.wear_kwargs(worn))
         result = task.solve(task.design.pattern, task.design.fabric, worn, **kw)
-        x0 = _initial_positions(task, worn, kw)
+        x0 = result.donned_positions if result.donned_positions is not None else _initial_positions(task, worn, kw)
         if x0 is not None and np.shape(x0) != np.shape(result.positions):
             x0 = None
         rec["metrics"] = _metrics(task, result, worn, x0)

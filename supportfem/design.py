@@ -34,6 +34,7 @@ from .geometry.belt_pattern import BeltPattern, Placement
 from .geometry.pattern import PatternMesh
 from .materials.elastic_field import ElasticField
 from .materials.fabric import Fabric
+from .materials.tissue import SoftTissueContact
 
 __all__ = [
     "SCHEME_NAMES",
@@ -191,9 +192,17 @@ class BeltDesign:
         """Height [m] of the pattern's ``v = 0`` line on a body (:meth:`Placement.belt_height`)."""
         return self.placement.belt_height(landmarks, self.pattern)
 
-    def wear_kwargs(self, landmarks: Any) -> dict[str, Any]:
-        """Keyword arguments for ``solve_wearing(design.pattern, design.fabric, body, **kwargs)``."""
-        return {"height": self.belt_height(landmarks), "elastic_field": self.solver_field}
+    def wear_kwargs(self, landmarks: Any, *, tissue: SoftTissueContact | None = None) -> dict[str, Any]:
+        """Keyword arguments for ``solve_wearing(design.pattern, design.fabric, body, **kwargs)``.
+
+        The belt height from the landmarks, the elastic field, and the body's soft-tissue law as
+        the contact law (``tissue``, default :class:`~supportfem.materials.tissue.SoftTissueContact`
+        with its documented parameters; its shear stiffness becomes the friction's stick stiffness).
+        """
+        law = SoftTissueContact() if tissue is None else tissue
+        if not isinstance(law, SoftTissueContact):
+            raise fail("tissue", "a SoftTissueContact", type(law).__name__)
+        return {"height": self.belt_height(landmarks), "elastic_field": self.solver_field, "contact": law}
 
 
 # ---------------------------------------------------------------------------------------------- schemes

@@ -13,8 +13,9 @@ Metric conventions of the study (per task):
 * ``Ω_s`` (support target) = belt nodes whose nearest body vertex is in the body's
   ``support_target`` region (every node for a body without that region);
 * ``W_b`` = the torso's ``abdominal_load`` (``ComfortParameters.abdominal_load`` for other bodies);
-* the belt displacement since donning is ``positions − initial placement`` (the placement the
-  solver starts from, :func:`supportfem.solver.placement.place_on_body`), the body surface moves
+* the belt displacement since donning is ``positions − donned_positions`` (the settled state
+  when the wearer lets go, :attr:`WearingResult.donned_positions`; the placement the solver
+  starts from, :func:`supportfem.solver.placement.place_on_body`, for results without it), the body surface moves
   by the tissue indentation only (a static body), so the coordination error is the belt–skin
   relative displacement;
 * ``R`` for the design score = :func:`supportfem.design.manufacturing_complexity`.

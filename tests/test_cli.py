@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from test_study import fake_solve
 
@@ -97,5 +98,10 @@ def test_compare_quick_real_solver(tmp_path: Path, capsys: pytest.CaptureFixture
     code = main(["compare", "--quick", "--out", str(tmp_path)])
     table = ComparisonTable.load(tmp_path / "comparison.csv")
     assert table.schemes == ["uniform", "front_enhanced", "three_zone", "gradient"]
-    assert code in (0, 1)
-    assert all(r["n_used"] > 0 for r in table.summary())
+    assert code == 0  # every solve reached a static state
+    summary = table.summary()
+    assert all(r["n_used"] == 4 for r in summary)  # all four postures for every scheme
+    for row in summary:
+        assert all(np.isfinite(v) for k, v in row.items() if isinstance(v, float))
+    assert len(list((tmp_path / "maps").glob("*.png"))) >= 16
+    assert len(list(tmp_path.glob("*.vtu"))) >= 16

@@ -225,6 +225,85 @@ def test_closest_point_is_exact_against_brute_force(
     np.testing.assert_allclose(body.closest_facets(x, hint=junk).distance, exact, rtol=0, atol=tol)
 
 
+def _offset_points(body: TriangulatedBody, n: int, band: float, rng: np.random.Generator) -> np.ndarray:
+    """Points on random facets moved along the facet normal by up to ±band [m], plus jitter."""
+    face = rng.integers(0, body.n_triangles, n)
+    bary = rng.dirichlet([1.0, 1.0, 1.0], n)
+    base = np.einsum("ni,nik->nk", bary, body.vertices[body.triangles[face]])
+    off = body.face_normals[face] * rng.uniform(-band, band, n)[:, None]
+    return np.asarray(base + off + 0.2 * band * rng.normal(size=(n, 3)))
+
+
+@pytest.mark.parametrize("kind", ["peanut", "thin_disc", "jitter", "twins"])
+def test_local_certificate_is_exact_and_used(kind: str) -> None:
+    """Warm-started queries (walk + face ring + cached clearance) equal brute force on hard shapes."""
+    rng = np.random.default_rng(11)
+    base = TriangulatedBody.ellipsoid(0.16, 0.13, 0.30, 12)
+    if kind == "peanut":  # a waist pinched by 45 %: concave outside
+        v = base.vertices.copy()
+        v[:, :2] *= (1.0 - 0.45 * np.exp(-((v[:, 2] / 0.06) ** 2)))[:, None]
+        body = base.with_vertices(v)
+    elif kind == "thin_disc":  # 2.4 cm thick: the far side is within the band
+        body = TriangulatedBody.ellipsoid(0.2, 0.2, 0.012, 12)
+    elif kind == "jitter":  # anisotropic, irregular triangles
+        body = TriangulatedBody(base.vertices + 0.004 * rng.normal(size=base.vertices.shape), base.triangles)
+    else:  # two spheres 6 mm apart
+        a = TriangulatedBody.ellipsoid(0.1, 0.1, 0.1, 8)
+        b = TriangulatedBody.ellipsoid(0.1, 0.1, 0.1, 6, center=(0.206, 0.0, 0.0))
+        body = TriangulatedBody(
+            np.vstack([a.vertices, b.vertices]), np.vstack([a.triangles, b.triangles + a.n_vertices])
+        )
+    tol = 1e-12 * body.scale
+    for band in (0.02, 0.003):
+        x = _offset_points(body, 300, band, rng)
+        exact = _brute(body, x)
+        first = body.closest_facets(x)
+        np.testing.assert_allclose(first.distance, exact, rtol=0, atol=tol)
+        for _ in range(2):  # Newton-like: the points move a little, the hint is the previous answer
+            x = x + 5e-4 * rng.normal(size=x.shape)
+            hit = body.closest_facets(x, hint=first.face)
+            np.testing.assert_allclose(hit.distance, _brute(body, x), rtol=0, atol=tol)
+            first = hit
+        # cold queries use the clearances cached by the hinted calls
+        np.testing.assert_allclose(body.closest_facets(x).distance, _brute(body, x), rtol=0, atol=tol)
+    idx = body._index()
+    loc = idx.local()
+    assert loc.n_cached > 0
+    if kind in ("peanut", "twins"):  # the fast path carries most points
+        from supportfem.geometry._closest import _Best
+
+        xt = np.ascontiguousarray(x.T)
+        left = idx._hint_search(_Best(len(x)), xt, first.face, budget=10**6)
+        assert len(left) < 0.3 * len(x)
+
+
+def test_clearance_certifies_the_face_ring() -> None:
+    """Points in the prism of a face within its clearance are closest to that face's ring."""
+    rng = np.random.default_rng(12)
+    base = TriangulatedBody.ellipsoid(0.16, 0.13, 0.30, 10)
+    v = base.vertices.copy()
+    v[:, :2] *= (1.0 - 0.4 * np.exp(-((v[:, 2] / 0.07) ** 2)))[:, None]
+    body = base.with_vertices(v)
+    idx = body._index()
+    loc = idx.local()
+    face = rng.integers(0, body.n_triangles, 400)
+    side = rng.integers(0, 2, 400)
+    r = loc.clearance(face, side, np.ones(400, dtype=bool), np.full(400, np.inf), budget=10**6)
+    assert np.all(np.isfinite(r)) and np.all(r >= 0.0) and np.median(r) > 0.0
+    bary = rng.dirichlet([1.0, 1.0, 1.0], 400)
+    foot = np.einsum("ni,nik->nk", bary, body.vertices[body.triangles[face]])
+    height = r * rng.uniform(0.0, 1.0, 400) * (1.0 - 2.0 * side)
+    x = foot + height[:, None] * body.face_normals[face]
+    exact = _brute(body, x)
+    ring = loc.rings[face]
+    pre = idx.pre
+    best = np.full(len(x), np.inf)
+    for j in range(ring.shape[1]):
+        d2, _, _ = point_triangle(np.ascontiguousarray(x.T), np.take(pre, ring[:, j], axis=1))
+        best = np.minimum(best, d2)
+    np.testing.assert_allclose(np.sqrt(best), exact, rtol=0, atol=1e-12 * body.scale)
+
+
 def test_closest_point_between_two_nearby_bodies() -> None:
     """Points in a 5 mm slit between two spheres: the nearest vertex is often on the wrong one."""
     a = TriangulatedBody.ellipsoid(0.1, 0.1, 0.1, 8)

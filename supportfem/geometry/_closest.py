@@ -1,6 +1,7 @@
 """Exact closest points on a closed triangle mesh, vectorised over many query points.
 
-The engine behind :meth:`supportfem.geometry.trimesh.TriangulatedBody.query`.
+The engine behind :meth:`supportfem.geometry.trimesh.TriangulatedBody.query`; the distance
+kernels are in :mod:`supportfem.geometry._kernels`.
 
 Algorithm
 ---------
@@ -22,11 +23,16 @@ exact. Power order is plain nearest-neighbour order in 4-D after lifting the sam
 ``(s, sqrt(W − w_s))`` (``W = max w``) and querying at ``(x, 0)``. Points not certified by the
 first neighbours are retried with more, and finally with a ball search (always exact).
 
-A *hint* (the faces of a previous call) adds a cheaper certificate: walk on the mesh from the
-hinted face to the face whose normal prism contains ``x``; if that face is a facet of the
-convex hull and ``x`` lies on its outer side, every surface point is below the facet plane and
-the plane distance is the exact distance (no tree search). Everything else goes through the
-tree.
+A *hint* (the faces of a previous call) avoids the tree for most points: walk on the mesh
+from the hinted face to the face ``f`` whose normal prism contains ``x`` (or nearly, within a
+small in-plane ``δ₀``). If ``f`` is a facet of the convex hull and ``x`` lies on its outer side,
+the plane distance is exact. Otherwise, if the height of ``x`` over ``f`` is within the cached
+*clearance* of ``f`` on that side, the best distance over the face ring of ``f`` (the
+triangles sharing a corner with it) is exact (see :mod:`supportfem.geometry._certify`); a
+lower-bound filter skips most ring triangles. Everything else goes through the tree, starting
+from the distance to ``f`` as an upper bound. Clearances are computed lazily by hinted calls
+(a bounded number per call) and cached; a cold query (no hint) starts the walk from a grid
+proposal (:mod:`supportfem.geometry._hintgrid`) and uses only the clearances already cached.
 """
 
 from __future__ import annotations
@@ -37,12 +43,18 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from ._certify import LocalCertificate
+from ._hintgrid import HintGrid
+from ._kernels import _dist2, point_triangle
+
 __all__ = ["ClosestPointIndex", "FacetHit", "point_triangle"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
+_COLD_STEPS = 10  # walk steps from the grid's proposal
+_MIN_BUDGET = 2048  # new clearances per hinted call: at least this, or 1/4 of the points
 _CHUNK = 8192  # pairs per kernel call (keeps the temporaries in cache)
 
 
@@ -66,95 +78,6 @@ class FacetHit:
     barycentric: FloatArray
     point: FloatArray
     distance: FloatArray
-
-
-def point_triangle(x: FloatArray, pre: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Closest points on triangles, pairwise (Ericson's Voronoi-region walk, vectorised).
-
-    Parameters
-    ----------
-    x
-        (3, P) query points [m] (coordinate-major).
-    pre
-        (≥ 12, P) triangle data per pair: rows ``a`` (3), ``ab`` (3), ``ac`` (3), ``ab·ab``,
-        ``ab·ac``, ``ac·ac``.
-
-    Returns
-    -------
-    d2, v, w
-        (P,) squared distance [m²] and the parameters of the closest point
-        ``a + v ab + w ac`` (barycentric ``(1 − v − w, v, w)``).
-    """
-    apx = x[0] - pre[0]
-    apy = x[1] - pre[1]
-    apz = x[2] - pre[2]
-    aa, bc, cc = pre[9], pre[10], pre[11]
-    d1 = pre[3] * apx + pre[4] * apy + pre[5] * apz
-    d2 = pre[6] * apx + pre[7] * apy + pre[8] * apz
-    d3 = d1 - aa
-    d4 = d2 - bc
-    d5 = d1 - bc
-    d6 = d2 - cc
-    va = d3 * d6 - d5 * d4
-    vb = d5 * d2 - d1 * d6
-    vc = d1 * d4 - d3 * d2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        den = va + vb + vc
-        v = vb / den
-        w = vc / den
-        e43 = d4 - d3
-        e56 = d5 - d6
-        m = (va <= 0.0) & (e43 >= 0.0) & (e56 >= 0.0)  # edge BC
-        t = e43 / (e43 + e56)
-        v = np.where(m, 1.0 - t, v)
-        w = np.where(m, t, w)
-        m = (vb <= 0.0) & (d2 >= 0.0) & (d6 <= 0.0)  # edge AC
-        v = np.where(m, 0.0, v)
-        w = np.where(m, d2 / cc, w)
-        m = (d6 >= 0.0) & (d5 <= d6)  # vertex C
-        v = np.where(m, 0.0, v)
-        w = np.where(m, 1.0, w)
-        m = (vc <= 0.0) & (d1 >= 0.0) & (d3 <= 0.0)  # edge AB
-        v = np.where(m, d1 / aa, v)
-        w = np.where(m, 0.0, w)
-        m = (d3 >= 0.0) & (d4 <= d3)  # vertex B
-        v = np.where(m, 1.0, v)
-        w = np.where(m, 0.0, w)
-        m = (d1 <= 0.0) & (d2 <= 0.0)  # vertex A
-        v = np.where(m, 0.0, v)
-        w = np.where(m, 0.0, w)
-    rx = apx - v * pre[3] - w * pre[6]
-    ry = apy - v * pre[4] - w * pre[7]
-    rz = apz - v * pre[5] - w * pre[8]
-    return rx * rx + ry * ry + rz * rz, v, w
-
-
-def _dist2(x: FloatArray, pre: FloatArray) -> FloatArray:
-    """(P,) squared point–triangle distance only (face, three clamped edges); ``pre`` has 15 rows.
-
-    Rows 12–14 hold the inverse Gram matrix ``(g11, g12, g22)`` of ``(ab, ac)``.
-    """
-    apx = x[0] - pre[0]
-    apy = x[1] - pre[1]
-    apz = x[2] - pre[2]
-    ap2 = apx * apx + apy * apy + apz * apz
-    d1 = pre[3] * apx + pre[4] * apy + pre[5] * apz
-    d2 = pre[6] * apx + pre[7] * apy + pre[8] * apz
-    aa, bc, cc = pre[9], pre[10], pre[11]
-    v = pre[12] * d1 + pre[13] * d2
-    w = pre[13] * d1 + pre[14] * d2
-    inside = (v >= 0.0) & (w >= 0.0) & (v + w <= 1.0)
-    plane = ap2 - v * d1 - w * d2
-    t = np.minimum(np.maximum(d1 / aa, 0.0), 1.0)
-    best = ap2 - t * (2.0 * d1 - t * aa)
-    t = np.minimum(np.maximum(d2 / cc, 0.0), 1.0)
-    np.minimum(best, ap2 - t * (2.0 * d2 - t * cc), out=best)
-    num = d2 - d1 + aa - bc
-    q = aa - 2.0 * bc + cc
-    t = np.minimum(np.maximum(num / q, 0.0), 1.0)
-    np.minimum(best, ap2 - 2.0 * d1 + aa - t * (2.0 * num - t * q), out=best)
-    out: FloatArray = np.where(inside, plane, best)
-    return out
 
 
 def _enclosing_radius(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:
@@ -243,6 +166,8 @@ class ClosestPointIndex:
             owner_t.append(np.repeat(big, len(sv)))
         self.samples = np.vstack(samples)
         self.n_samples = len(self.samples)
+        self.sample_of_vertex = vid
+        self.median_radius = float(np.median(radius))
         self.sample_vertex = np.concatenate([used, np.full(self.n_samples - len(used), -1, dtype=np.int64)])
         owner = np.concatenate(owner_t)
         # sample -> incident triangles (CSR) and sample weights
@@ -255,6 +180,7 @@ class ClosestPointIndex:
         self.ring_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         weight = np.zeros(self.n_samples)
         np.maximum.at(weight, rows, sub_r2[cols])
+        self.weight = weight
         # padded rings (n_samples, pad); short rings repeat their first entry, long ones overflow
         self.pad = int(np.clip(np.quantile(counts, 0.97), 1, 8))
         take = np.minimum(np.arange(self.pad)[None, :], np.maximum(counts - 1, 0)[:, None])
@@ -264,6 +190,8 @@ class ClosestPointIndex:
         lifted = np.column_stack([self.samples, np.sqrt(np.maximum(self.lift_w - weight, 0.0))])
         self.tree = cKDTree(lifted)
         self._hull: BoolArray | None = None
+        self._local: LocalCertificate | None = None
+        self._grid: HintGrid | None = None
 
     # ------------------------------------------------------------------ evaluation
     def _pairs_d2(self, x: FloatArray, pid: IntArray, tid: IntArray) -> FloatArray:
@@ -361,10 +289,15 @@ class ClosestPointIndex:
             self._hull = match & agree
         return self._hull
 
-    def _walk(self, x: FloatArray, face: IntArray, steps: int = 4) -> tuple[IntArray, BoolArray]:
-        """Walk from ``face`` towards the face whose normal prism contains each point."""
+    def _walk(self, x: FloatArray, face: IntArray, steps: int = 4) -> tuple[IntArray, BoolArray, FloatArray]:
+        """Walk from ``face`` towards the face whose normal prism contains each point.
+
+        Returns the faces, whether each point is in the prism of its face, and the (2, n)
+        parameters ``(v, w)`` of its projection ``a + v ab + w ac`` on the plane of that face.
+        """
         face = face.copy()
         inside = np.zeros(len(face), dtype=bool)
+        vw = np.empty((2, len(face)))
         act = np.arange(len(face))
         for _ in range(steps + 1):
             f = face[act]
@@ -376,9 +309,11 @@ class ClosestPointIndex:
             d2 = pre[6] * px + pre[7] * py + pre[8] * pz
             v = pre[12] * d1 + pre[13] * d2
             w = pre[13] * d1 + pre[14] * d2
-            bary = np.stack([1.0 - v - w, v, w], axis=1)
-            worst = np.argmin(bary, axis=1)
-            ok = bary[np.arange(len(act)), worst] >= 0.0
+            vw[0, act] = v
+            vw[1, act] = w
+            u = 1.0 - v - w
+            worst = np.where((u <= v) & (u <= w), 0, np.where(v <= w, 1, 2))  # np.argmin order
+            ok = np.minimum(np.minimum(u, v), w) >= 0.0
             inside[act[ok]] = True
             nxt = self.neighbors[f, worst]
             move = ~ok & (nxt >= 0)
@@ -386,24 +321,51 @@ class ClosestPointIndex:
             act = act[move]
             if len(act) == 0:
                 break
-        return face, inside
+        return face, inside, vw
 
-    def _hint_search(self, best: _Best, x: FloatArray, hint: IntArray) -> IntArray:
-        """Certify what the hint allows; return the points left for the tree."""
-        n = len(hint)
-        face, inside = self._walk(x, hint)
-        # (1) outside a convex-hull facet whose prism contains x: the plane distance is exact
-        hull = self.hull_facets()
-        cand = np.flatnonzero(inside & hull[face])
-        done = np.zeros(n, dtype=bool)
-        if len(cand):
-            f = face[cand]
-            height = np.einsum("ij,ji->i", self.unit_normal[f], x[:, cand] - self.pre[0:3, f])
-            ok = height > 0.0
-            c = cand[ok]
-            best.d2[c] = height[ok] ** 2
-            best.face[c] = f[ok]
-            done[c] = True
+    def local(self) -> LocalCertificate:
+        """The face rings and clearances of the local certificate (built on first use)."""
+        if self._local is None:
+            self._local = LocalCertificate(self, self.median_radius)
+        return self._local
+
+    def grid(self) -> HintGrid:
+        """The grid proposing start faces for cold queries (built on first use)."""
+        if self._grid is None:
+            cen = self.vertices[self.triangles].mean(axis=1)
+            self._grid = HintGrid(cen, 3.0 * self.median_radius, self.local().reach)
+        return self._grid
+
+    def _hint_search(self, best: _Best, x: FloatArray, hint: IntArray, budget: int, steps: int = 4) -> IntArray:
+        """Certify what the hint allows; return the points left for the tree.
+
+        At most ``budget`` missing face clearances are computed (and cached) by this call.
+
+        After the walk, a point above a convex-hull facet whose prism contains it has the
+        plane distance; any other point within the clearance of its face (see
+        :mod:`supportfem.geometry._certify`) has the best distance over the face ring.
+        """
+        face, inside, vw = self._walk(x, hint, steps)
+        loc = self.local()
+        d2 = _dist2(x, np.take(self.pre, face, axis=1))
+        nr = loc.normal[:, face]
+        h = nr[0] * x[0] + nr[1] * x[1] + nr[2] * x[2] - loc.offset[face]
+        done = self.hull_facets()[face] & inside & (h > 0.0)
+        cand = np.flatnonzero(~done)
+        fc, hc = face[cand], h[cand]
+        r = loc.clearance(fc, (hc < 0.0).astype(np.int64), inside[cand], np.abs(hc), budget)
+        lateral2 = np.maximum(d2[cand] - hc * hc, 0.0)
+        near = inside[cand] | (lateral2 <= (loc.delta0[fc] * (1.0 - 1e-6)) ** 2)
+        ok = near & (np.abs(hc) <= r)
+        c = cand[ok]
+        best.d2[:] = d2  # the walk's face: exact on hull facets, an upper bound elsewhere
+        best.face[:] = face
+        ci = inside[c]
+        for sel, prism in ((c[ci], True), (c[~ci], False)):
+            best.d2[sel], best.face[sel] = loc.ring_minimum(
+                x, sel, face[sel], d2[sel], (h[sel], vw[0, sel], vw[1, sel]) if prism else None
+            )
+        done[c] = True
         return np.flatnonzero(~done)
 
     # ------------------------------------------------------------------ public
@@ -414,7 +376,11 @@ class ClosestPointIndex:
         best = _Best(n)
         todo = np.arange(n)
         if hint is not None:
-            todo = self._hint_search(best, x, np.asarray(hint, dtype=np.int64))
+            budget = max(_MIN_BUDGET, n // 4)
+            todo = self._hint_search(best, x, np.asarray(hint, dtype=np.int64), budget=budget)
+        elif self._local is not None and self._local.n_cached:
+            # cold: start from the grid's proposal; only clearances cached by hinted calls are used
+            todo = self._hint_search(best, x, self.grid().propose(x), budget=0, steps=_COLD_STEPS)
         for k in (4, 16, 64):
             if len(todo) == 0:
                 break
@@ -434,171 +400,3 @@ class _Best:
     def __init__(self, n: int) -> None:
         self.d2 = np.full(n, np.inf)
         self.face = np.zeros(n, dtype=np.int64)
-
-
-# ---------------------------------------------------------------------- plane sections
-def section_loops(vertices: FloatArray, edges: IntArray, face_edges: IntArray, z: float) -> list[FloatArray]:
-    """Closed loops (each (k, 2) ``(x, y)`` [m]) of the section of a mesh by the plane ``z``.
-
-    A vertex exactly on the plane counts as above it (symbolic perturbation), so every
-    crossing edge has one intersection point and every cut triangle one segment.
-    """
-    above = vertices[:, 2] >= z
-    cross = above[edges[:, 0]] != above[edges[:, 1]]
-    if not np.any(cross):
-        return []
-    e0, e1 = vertices[edges[:, 0]], vertices[edges[:, 1]]
-    za, zb = e0[:, 2] - z, e1[:, 2] - z
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.where(cross, za / (za - zb), 0.0)
-    pts = (e0 + u[:, None] * (e1 - e0))[:, :2]
-    fc = cross[face_edges]
-    cut = np.flatnonzero(fc.sum(axis=1) == 2)
-    pair = face_edges[cut][fc[cut]].reshape(-1, 2)  # the two crossing edges of each cut face
-    src = np.concatenate([pair[:, 0], pair[:, 1]])
-    dst = np.concatenate([pair[:, 1], pair[:, 0]])
-    order = np.argsort(src, kind="stable")
-    src, dst = src[order], dst[order]
-    first = np.searchsorted(src, np.flatnonzero(cross))
-    deg = np.bincount(src, minlength=len(edges))
-    nb0 = np.full(len(edges), -1, dtype=np.int64)
-    nb1 = np.full(len(edges), -1, dtype=np.int64)
-    ce = np.flatnonzero(cross)
-    nb0[ce] = dst[np.minimum(first, len(dst) - 1)]
-    two = ce[deg[ce] == 2]
-    nb1[two] = dst[np.searchsorted(src, two) + 1]
-    seen = np.zeros(len(edges), dtype=bool)
-    loops: list[FloatArray] = []
-    for start in two:
-        if seen[start]:
-            continue
-        chain = [int(start)]
-        seen[start] = True
-        prev, cur = int(start), int(nb0[start])
-        closed = False
-        while cur >= 0 and deg[cur] == 2:
-            if cur == start:
-                closed = True
-                break
-            if seen[cur]:
-                break
-            seen[cur] = True
-            chain.append(cur)
-            nxt = int(nb0[cur]) if int(nb0[cur]) != prev else int(nb1[cur])
-            prev, cur = cur, nxt
-        if closed and len(chain) >= 3:
-            loops.append(pts[np.array(chain)])
-    return loops
-
-
-def polygon_area(loop: FloatArray) -> float:
-    """Signed area of a closed polygon (k, 2) [m²] (positive counter-clockwise)."""
-    x, y = loop[:, 0], loop[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-
-
-def resample_from_back(loop: FloatArray, n: int) -> FloatArray:
-    """``n`` points at equal arclength on a CCW loop, starting below (−y of) its centroid."""
-    x, y = loop[:, 0], loop[:, 1]
-    xn, yn = np.roll(x, -1), np.roll(y, -1)
-    crossx = x * yn - xn * y
-    area = 0.5 * crossx.sum()
-    cx = float(np.sum((x + xn) * crossx) / (6.0 * area))
-    cy = float(np.sum((y + yn) * crossx) / (6.0 * area))
-    hit = ((x - cx) * (xn - cx) <= 0.0) & (x != xn)
-    start_edge, start_u = int(np.argmin(y)), 0.0
-    if np.any(hit):
-        idx = np.flatnonzero(hit)
-        u = (cx - x[idx]) / (xn[idx] - x[idx])
-        yy = y[idx] + u * (yn[idx] - y[idx])
-        below = yy < cy
-        if np.any(below):
-            k = int(np.argmin(np.where(below, yy, np.inf)))
-            start_edge, start_u = int(idx[k]), float(u[k])
-    p0 = loop[start_edge] + start_u * (loop[(start_edge + 1) % len(loop)] - loop[start_edge])
-    ring = np.vstack([p0, np.roll(loop, -(start_edge + 1), axis=0), p0])
-    seg = np.linalg.norm(np.diff(ring, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    target = s[-1] * np.arange(n) / n
-    return np.column_stack([np.interp(target, s, ring[:, 0]), np.interp(target, s, ring[:, 1])])
-
-
-# ---------------------------------------------------------------------- self-intersections
-def _segment_hits_triangle(p: FloatArray, q: FloatArray, a: FloatArray, b: FloatArray, c: FloatArray) -> BoolArray:
-    """(P,) whether segment ``p→q`` crosses triangle ``abc`` (Möller–Trumbore; parallel = no)."""
-    e1, e2, d = b - a, c - a, q - p
-    pv = np.cross(d, e2)
-    det = np.einsum("ij,ij->i", e1, pv)
-    scale = np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) * np.linalg.norm(d, axis=1)
-    ok = np.abs(det) > 1e-12 * scale
-    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
-    s = p - a
-    u = np.einsum("ij,ij->i", s, pv) * inv
-    qv = np.cross(s, e1)
-    v = np.einsum("ij,ij->i", d, qv) * inv
-    t = np.einsum("ij,ij->i", e2, qv) * inv
-    hit: BoolArray = ok & (u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t >= 0.0) & (t <= 1.0)
-    return hit
-
-
-def _sphere_pairs(cen: FloatArray, rho: FloatArray) -> IntArray:
-    """(k, 2) pairs ``i < j`` whose bounding spheres ``(cen, rho)`` may overlap.
-
-    Triangles are grouped in size levels (factor 2 in ``rho``); each pair of levels is searched
-    with the kd-trees of both at the sum of their largest radii.
-    """
-    rmin = max(float(rho.min()), 1e-300)
-    level = np.floor(np.log2(np.maximum(rho, rmin) / rmin)).astype(np.int64)
-    groups = [np.flatnonzero(level == lev) for lev in np.unique(level)]
-    trees = [cKDTree(cen[g]) for g in groups]
-    rmax = [float(rho[g].max()) for g in groups]
-    out = []
-    for p, (ga, ta) in enumerate(zip(groups, trees, strict=True)):
-        pr = ta.query_pairs(2.0 * rmax[p], output_type="ndarray")
-        out.append(np.column_stack([ga[pr[:, 0]], ga[pr[:, 1]]]) if len(pr) else np.empty((0, 2), np.int64))
-        for q in range(p + 1, len(groups)):
-            sm = ta.sparse_distance_matrix(trees[q], rmax[p] + rmax[q], output_type="ndarray")
-            if len(sm):
-                out.append(np.column_stack([ga[sm["i"]], groups[q][sm["j"]]]))
-    # every pair comes from exactly one (level, level) search: no duplicates
-    return np.sort(np.vstack(out).astype(np.int64), axis=1)
-
-
-def count_self_intersections(vertices: FloatArray, triangles: IntArray, mask: BoolArray | None = None) -> int:
-    """Number of intersecting pairs of triangles that share no vertex.
-
-    Candidate pairs come from kd-trees on the centroids with bounding spheres (by size
-    level), then an axis-aligned box test, then six exact segment–triangle tests per pair.
-    With ``mask`` only pairs with at least one masked triangle count.
-    """
-    v, t = vertices, triangles
-    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
-    cen = (a + b + c) / 3.0
-    rho = np.sqrt(np.max(np.stack([((p - cen) ** 2).sum(1) for p in (a, b, c)]), axis=0))
-    pr = _sphere_pairs(cen, rho)
-    i, j = pr[:, 0], pr[:, 1]
-    keep = i != j
-    keep &= np.einsum("ij,ij->i", cen[i] - cen[j], cen[i] - cen[j]) <= (rho[i] + rho[j]) ** 2
-    if mask is not None:
-        keep &= mask[i] | mask[j]
-    i, j = i[keep], j[keep]
-    ti, tj = t[i], t[j]
-    shared = np.zeros(len(i), dtype=bool)
-    for k in range(3):
-        for m in range(3):
-            shared |= ti[:, k] == tj[:, m]
-    i, j = i[~shared], j[~shared]
-    lo = np.minimum(np.minimum(a, b), c)
-    hi = np.maximum(np.maximum(a, b), c)
-    box = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
-    i, j = i[box], j[box]
-    if len(i) == 0:
-        return 0
-    hit = np.zeros(len(i), dtype=bool)
-    tri = (a, b, c)
-    for first, second in ((i, j), (j, i)):
-        pa, pb, pc = a[second], b[second], c[second]
-        for k in range(3):
-            p0, p1 = tri[k][first], tri[(k + 1) % 3][first]
-            hit |= _segment_hits_triangle(p0, p1, pa, pb, pc)
-    return int(hit.sum())

@@ -55,19 +55,29 @@ class Jet:
         return Jet(-self.val, -self.d, -self.h)
 
     def __sub__(self, other: Jet | Scalar) -> Jet:
-        return self + (-other)
+        # a − b is exactly a + (−b) in floating point: same numbers, one pass instead of two
+        if not isinstance(other, Jet):
+            return Jet(self.val - other, self.d, self.h)
+        return Jet(self.val - other.val, self.d - other.d, self.h - other.h)
 
     def __rsub__(self, other: Jet | Scalar) -> Jet:
-        return (-self) + other
+        if not isinstance(other, Jet):
+            return Jet(other - self.val, -self.d, -self.h)
+        return other - self
 
     def __mul__(self, other: Jet | Scalar) -> Jet:
         if not isinstance(other, Jet):
             o = np.asarray(other, dtype=float)
             return Jet(self.val * o, self.d * o[..., None], self.h * o[..., None, None])
+        # in-place accumulation in the order of ``a·v + b·u + x + xᵀ``: the same numbers, fewer temporaries
         val = self.val * other.val
-        d = self.d * other.val[:, None] + other.d * self.val[:, None]
+        d = self.d * other.val[:, None]
+        d += other.d * self.val[:, None]
         cross = self.d[:, :, None] * other.d[:, None, :]
-        h = self.h * other.val[:, None, None] + other.h * self.val[:, None, None] + cross + cross.transpose(0, 2, 1)
+        h = self.h * other.val[:, None, None]
+        h += other.h * self.val[:, None, None]
+        h += cross
+        h += cross if other is self else cross.transpose(0, 2, 1)
         return Jet(val, d, h)
 
     __rmul__ = __mul__
@@ -87,7 +97,8 @@ class Jet:
     def apply(self, f: FloatArray, f1: FloatArray, f2: FloatArray) -> Jet:
         """Chain rule for a scalar function with value ``f``, first ``f1`` and second ``f2`` derivative at ``val``."""
         d = f1[:, None] * self.d
-        h = f1[:, None, None] * self.h + f2[:, None, None] * self.d[:, :, None] * self.d[:, None, :]
+        h = f1[:, None, None] * self.h
+        h += (f2[:, None] * self.d)[:, :, None] * self.d[:, None, :]
         return Jet(np.asarray(f, dtype=float), d, h)
 
     def map(self, fun: Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]) -> Jet:

@@ -43,6 +43,8 @@ TAUT = 0
 WRINKLED = 1
 SLACK = 2
 
+_BLOCK = 4096  # points per block of IsotropicCurveLaw.energy_derivatives
+
 
 @runtime_checkable
 class MembraneLaw(Protocol):
@@ -93,6 +95,63 @@ def _smoothstep(t: FloatArray, width: float) -> tuple[FloatArray, FloatArray, Fl
     b1 = 30.0 * t * t * (1.0 - t) ** 2 / width
     b2 = 60.0 * t * (1.0 - t) * (1.0 - 2.0 * t) / width**2
     return b, b1, b2
+
+
+def _sigma_y(c: FloatArray) -> tuple[Jet, Jet]:
+    """Jets of ``σ = ½ ln det C`` and ``y = 1 − 4 det C / (tr C)²`` at ``c`` (n, 3).
+
+    The laws evaluate them on the subset of points of each branch (every jet operation is
+    pointwise, so this equals evaluating on all points and taking the subset).
+    """
+    c1, c2, c3 = cauchy_green_jets(c)
+    det = c1 * c2 - c3 * c3
+    tr = c1 + c2
+    return 0.5 * det.log(), 1.0 - 4.0 * det / (tr * tr)
+
+
+def _principal_log_strain_jets(c: FloatArray) -> tuple[Jet, Jet]:
+    """Jets of the principal log strains ``h1 = ½ ln μ1 ≥ h2 = ½ ln μ2`` at ``c`` (n, 3), closed form.
+
+    ``μ1,2 = m ± r`` are the eigenvalues of ``C`` with ``m = (C11 + C22)/2``, ``q = (C11 − C22)/2``,
+    ``r = √(q² + C12²)`` (``μ2 = det C / μ1`` to avoid cancellation); the eigenvalues must be distinct
+    (``r > 0``). Equal to ``(σ ± artanh √y)/2`` of :func:`_sigma_y` — the form the laws used to
+    build from a dozen jet operations — to round-off, at a fraction of the cost.
+    """
+    a, b, e = c[:, 0], c[:, 1], c[:, 2]
+    n = len(c)
+    q = 0.5 * (a - b)
+    r = np.sqrt(q * q + e * e)
+    mu1 = 0.5 * (a + b) + r
+    mu2 = (a * b - e * e) / mu1
+    # gradient and Hessian of r with respect to (C11, C22, C12)
+    dr = np.empty((n, 3))
+    dr[:, 0] = 0.5 * q / r
+    dr[:, 1] = -dr[:, 0]
+    dr[:, 2] = e / r
+    r3 = r * r * r
+    t = 0.25 * e * e / r3
+    u = 0.5 * q * e / r3
+    hr = np.empty((n, 3, 3))
+    hr[:, 0, 0] = t
+    hr[:, 1, 1] = t
+    hr[:, 0, 1] = -t
+    hr[:, 1, 0] = -t
+    hr[:, 0, 2] = -u
+    hr[:, 2, 0] = -u
+    hr[:, 1, 2] = u
+    hr[:, 2, 1] = u
+    hr[:, 2, 2] = q * q / r3
+    dm = np.array([0.5, 0.5, 0.0])
+    out = []
+    for sign, mu in ((1.0, mu1), (-1.0, mu2)):
+        dmu = dm + sign * dr
+        inv = 0.5 / mu
+        d = dmu * inv[:, None]
+        # ∇²(½ ln μ) = ∇²μ / (2μ) − ∇μ ∇μᵀ / (2μ²)
+        h = hr * (sign * inv)[:, None, None]
+        h -= (d * (1.0 / mu)[:, None])[:, :, None] * dmu[:, None, :]
+        out.append(Jet(0.5 * np.log(mu), d, h))
+    return out[0], out[1]
 
 
 def principal_log_strains(c: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -165,18 +224,26 @@ class IsotropicCurveLaw:
         return self._modulus
 
     # -- the uniaxial energy as a function of the log strain ----------------------------
-    def _uhat(self, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _uhat(self, q: FloatArray, seen: list[float] | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``Û(q) = U(e^q − 1)`` and its q-derivatives; the largest strain is appended to ``seen``.
+
+        With ``seen`` given the range check of the curve is left to the caller (one check, one
+        warning per law evaluation instead of one per branch and block).
+        """
         lam = np.exp(q)
         eps = lam - 1.0
-        n = self.curve.force(eps)
-        dn = self.curve.stiffness(eps)
-        return self.curve.energy(eps), n * lam, dn * lam * lam + n * lam
+        u, n, dn = self.curve.evaluate(eps, check=seen is None)  # one interpolation pass for all three
+        if seen is not None and eps.size:
+            seen.append(float(np.max(eps)))
+        return u, n * lam, dn * lam * lam + n * lam
 
-    def _utilde(self, qq: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def _utilde(
+        self, qq: FloatArray, seen: list[float] | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``Ũ(Q) = Û(√Q)`` and its Q-derivatives."""
         q = np.sqrt(np.maximum(qq, 0.0))
         qs = np.maximum(q, 1e-8)
-        u, u1, u2 = self._uhat(qs)
+        u, u1, u2 = self._uhat(qs, seen)
         f1 = u1 / (2.0 * qs)
         f2 = (u2 - u1 / qs) / (4.0 * qs * qs)
         tiny = q < 1e-8
@@ -194,14 +261,34 @@ class IsotropicCurveLaw:
         return out
 
     def energy_derivatives(self, c: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``W`` (n,), ``∂W/∂c`` (n, 3) and ``∂²W/∂c²`` (n, 3, 3) at ``c`` (n, 3) = (C11, C22, C12).
+
+        Evaluated in blocks of ``_BLOCK`` points (the law is pointwise, so the numbers do not
+        depend on the blocking; the jets' (n, 3, 3) temporaries then stay in cache), with one range
+        check of the tensile curve at the end.
+        """
         c = np.asarray(c, dtype=float)
         n = len(c)
+        seen: list[float] = []
+        if n <= _BLOCK:
+            out = self._energy_derivatives_block(c, seen)
+        else:
+            w = np.empty(n)
+            dw = np.empty((n, 3))
+            ddw = np.empty((n, 3, 3))
+            for lo in range(0, n, _BLOCK):
+                hi = min(lo + _BLOCK, n)
+                w[lo:hi], dw[lo:hi], ddw[lo:hi] = self._energy_derivatives_block(c[lo:hi], seen)
+            out = (w, dw, ddw)
+        if seen:
+            self.curve.check_range(np.array([max(seen)]), stacklevel=3)
+        return out
+
+    def _energy_derivatives_block(
+        self, c: FloatArray, seen: list[float]
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        n = len(c)
         nu = self.poisson
-        c1, c2, c3 = cauchy_green_jets(c)
-        det = c1 * c2 - c3 * c3
-        tr = c1 + c2
-        sigma = 0.5 * det.log()
-        y = 1.0 - 4.0 * det / (tr * tr)
         h1v, h2v = principal_log_strains(c)
         s1v, s2v = h1v + nu * h2v, h2v + nu * h1v
         st = self.state(c)
@@ -217,36 +304,34 @@ class IsotropicCurveLaw:
 
         taut = st == TAUT
         if np.any(taut):
-            s_t, y_t = sigma.take(taut), y.take(taut)
+            s_t, y_t = _sigma_y(c[taut])
             g = y_t.map(_artanh_sq)
             qq = s_t * s_t * (0.5 / (1.0 - nu)) + g * (0.5 / (1.0 + nu))
-            put(taut, qq.map(self._utilde))
+            put(taut, qq.map(lambda v: self._utilde(v, seen)))
         # the wrinkled energy and the one-sided residual need the principal strains separately
         yv = 1.0 - 4.0 * (c[:, 0] * c[:, 1] - c[:, 2] ** 2) / (c[:, 0] + c[:, 1]) ** 2
         distinct = yv > 1e-13  # principal strains separable without cancellation
         split = distinct & ((st == WRINKLED) | ((s2v < 0.0) & (s1v >= 0.0)))
         if np.any(split):
-            s_w, y_w = sigma.take(split), y.take(split)
-            delta = y_w.sqrt().map(_artanh)
-            h1 = (s_w + delta) * 0.5
-            h2 = (s_w - delta) * 0.5
+            c_split = c[split]
+            h1, h2 = _principal_log_strain_jets(c_split)
             wr = st[split] == WRINKLED
             if np.any(wr):
                 idx = np.flatnonzero(split)[wr]
                 mask = np.zeros(n, dtype=bool)
                 mask[idx] = True
                 h1w = h1.take(wr)
-                ww = h1w.map(self._uhat)
+                ww = h1w.map(lambda v: self._uhat(v, seen))
                 dlt = self.wrinkle_smoothing
                 if dlt > 0.0:
                     # relative transverse compression ρ = s2 / h1 ∈ (−δ, 0): blend towards the taut energy
                     rho = ((h2 + h1 * nu) * h1.reciprocal()).take(wr)
                     near = rho.val > -dlt
                     if np.any(near):
-                        sw, yw = s_w.take(wr).take(near), y_w.take(wr).take(near)
+                        sw, yw = _sigma_y(c_split[wr][near])
                         g = yw.map(_artanh_sq)
                         qq = sw * sw * (0.5 / (1.0 - nu)) + g * (0.5 / (1.0 + nu))
-                        wt = qq.map(self._utilde)
+                        wt = qq.map(lambda v: self._utilde(v, seen))
                         beta = rho.take(near).map(lambda v: _smoothstep(1.0 + v / dlt, dlt))
                         wn = ww.take(near)
                         blended = wn + beta * (wt - wn)
@@ -262,7 +347,7 @@ class IsotropicCurveLaw:
                 put(mask, s2 * s2 * self._residual_factor)
         both = ((s1v < 0.0) & (s2v < 0.0)) | (~distinct & (s2v < 0.0))
         if np.any(both) and self.residual_stiffness > 0.0:
-            s_b, y_b = sigma.take(both), y.take(both)
+            s_b, y_b = _sigma_y(c[both])
             g = y_b.map(_artanh_sq)
             sum_sq = (s_b * s_b + g) * (0.5 * (1.0 + nu * nu)) + (s_b * s_b - g) * nu
             put(both, sum_sq * self._residual_factor)

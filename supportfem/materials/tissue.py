@@ -189,6 +189,19 @@ class SoftTissueContact:
         t = self.default_thickness if thickness is None else check_positive(thickness, "thickness")
         return self.modulus / max(t, _MIN_THICKNESS)
 
+    def shear_stiffness(self, thickness: float | None = None) -> float:
+        """Tangential stiffness ``G / t`` [Pa/m] of the layer in simple shear, ``G = E / 3``.
+
+        The skin moves with the belt until friction gives way: the layer of thickness ``t`` is
+        sheared, and for a nearly incompressible tissue the shear modulus is a third of the
+        (small-strain) Young's modulus. It is the stick stiffness ``k_t`` of the friction law on
+        this body (:func:`supportfem.solve_wearing` uses it when this law is the contact law):
+        a belt pulling 0.4 kPa tangentially shears the default layer by ≈ 1.3 mm before it slips
+        — the order of the skin's pre-sliding displacement (low trust, like the modulus).
+        """
+        t = self.default_thickness if thickness is None else check_positive(thickness, "thickness")
+        return self.modulus / (3.0 * max(t, _MIN_THICKNESS))
+
     def scaled(self, factor: float) -> SoftTissueContact:
         """The law with every pressure multiplied by ``factor`` (the modulus scaled)."""
         f = check_positive(factor, "factor")

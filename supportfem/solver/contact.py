@@ -13,6 +13,11 @@ Each belt node ``i`` with lumped reference area ``A_i`` interacts with the body 
   ``|f|/(k_t A)`` (µm for the defaults); it does not creep under a constant load, because the
   anchors only move by the slip of slipping nodes.
 
+With ``frozen_limit`` set (the limits ``L_i`` given instead of ``μ A_i p(x_i)``) the friction
+force is the gradient of the potential ``L²/(k_t A) Φ(r)``, ``Φ' = φ`` (up to the curvature term
+``m (d·n) ŝᵀ∂n/∂x``), and its tangent is symmetric: the inner problem of the Coulomb fixed point
+in :func:`supportfem.solve_wearing`.
+
 The reported pressure is the nodal normal contact force divided by the *current* lumped
 area of the node (never the raw penalty value).
 """
@@ -45,6 +50,17 @@ def _saturation(r: NDArray[np.float64], delta: float) -> tuple[NDArray[np.float6
     phi = np.where(r <= knee, r, 1.0 - delta * ex)
     dphi = np.where(r <= knee, 1.0, ex)
     return phi, dphi
+
+
+def _saturation_integral(r: NDArray[np.float64], delta: float) -> NDArray[np.float64]:
+    """``Φ(r) = ∫₀^r φ`` of :func:`_saturation` (the friction potential per ``L²/(k_t A)``)."""
+    if delta <= 0.0:
+        return np.where(r <= 1.0, 0.5 * r * r, r - 0.5)
+    knee = 1.0 - delta
+    x = np.maximum(r - knee, 0.0)
+    tail = 0.5 * knee * knee + x - delta * delta * (1.0 - np.exp(-x / delta))
+    return np.where(r <= knee, 0.5 * r * r, tail)
+
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -109,6 +125,8 @@ class NodalContact:
         self.predictor_depth = float(predictor_depth)
         self.active = np.ones(len(self.area), dtype=bool) if active is None else np.asarray(active, dtype=bool)
         self.anchor: FloatArray | None = None
+        #: (n,) frozen Coulomb limits ``μ A p̄`` [N], or None for the true limit ``μ A p(x)``
+        self.frozen_limit: FloatArray | None = None
         self.slip_total = np.zeros(len(self.area))
         # bodies whose query takes ``hint=`` (triangulated bodies) get the faces of the previous
         # query as a warm start: the answer stays exact, the search is local
@@ -171,8 +189,9 @@ class NodalContact:
             s = d - dn[:, None] * nrm
             ka = self.kt * a
             smag = np.linalg.norm(s, axis=1)
-            limit = self.friction * fn  # L = μ A p
-            touching = fn > 0.0
+            frozen = self.frozen_limit
+            limit = self.friction * fn if frozen is None else frozen  # L = μ A p
+            touching = (fn > 0.0) & (limit > 0.0)
             ratio = np.where(touching, ka * smag / np.where(touching, limit, 1.0), 0.0)
             phi, dphi = _saturation(ratio, self.smoothing)
             stick = touching & (ratio <= 1.0 - self.smoothing)
@@ -182,6 +201,10 @@ class NodalContact:
             ft = -mag[:, None] * shat
             ft[stick] = -(ka[stick])[:, None] * s[stick]
             res -= ft
+            if frozen is not None:
+                # with the limit frozen, friction has a potential: L²/(k_t A) · Φ(r), Φ' = φ
+                energy += float(np.sum(np.where(touching, limit**2 / np.where(ka > 0, ka, 1.0), 0.0)
+                                       * _saturation_integral(ratio, self.smoothing)))
             if tangent:
                 eye = np.eye(3)
                 proj = eye[None] - nrm[:, :, None] * nrm[:, None, :]
@@ -196,7 +219,10 @@ class NodalContact:
                     # f = −m ŝ, m = L φ(r), r = k_t A |s| / L:
                     # ∂m/∂x = (φ − r φ') ∂L/∂x + φ' k_t A ŝᵀ ∂s/∂x;  −∂f/∂x = ŝ ⊗ ∂m/∂x + m (I − ŝŝ)/|s| ∂s/∂x
                     sh = shat[sl]
-                    dlim = (self.friction * a * dp)[sl][:, None] * nrm[sl]
+                    if frozen is None:
+                        dlim = (self.friction * a * dp)[sl][:, None] * nrm[sl]
+                    else:  # a frozen limit does not move with x
+                        dlim = np.zeros((int(np.count_nonzero(sl)), 3))
                     dsl = ds[sl]
                     dm = (phi - ratio * dphi)[sl][:, None] * dlim + (dphi * ka)[sl][:, None] * np.einsum(
                         "ij,ijk->ik", sh, dsl

@@ -29,6 +29,8 @@ __all__ = ["MembraneKernel"]
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
+_CHUNK = 2048  # elements per block of the tangent computation (its temporaries stay in cache)
+
 
 @dataclass
 class MembraneEvaluation:
@@ -85,6 +87,9 @@ class MembraneKernel:
         g[:, 2] = inv[:, 1]
         g[:, 0] = -g[:, 1] - g[:, 2]
         self.grad: FloatArray = g
+        self._grad_t: FloatArray = np.ascontiguousarray(g.transpose(0, 2, 1))  # (m, 2, 3)
+        self._g0x2: FloatArray = np.ascontiguousarray(2.0 * g[:, :, 0])  # (m, 3)
+        self._g1x2: FloatArray = np.ascontiguousarray(2.0 * g[:, :, 1])
         self.level: FloatArray = np.ones(m) if level is None else np.asarray(level, dtype=float)
         # lumped reference nodal areas (n,)
         self.node_area: FloatArray = np.bincount(
@@ -92,14 +97,10 @@ class MembraneKernel:
         ).astype(float)
         # element dofs (m, 9) and the CSR pattern with the scatter map
         self.edofs: IntArray = (3 * self.elements[:, :, None] + np.arange(3)[None, None, :]).reshape(m, 9)
-        rows = np.repeat(self.edofs, 9, axis=1).ravel()
-        cols = np.tile(self.edofs, (1, 9)).ravel()
-        key = rows * self.n_dofs + cols
-        uniq, self._scatter = np.unique(key, return_inverse=True)
-        self._indices = (uniq % self.n_dofs).astype(np.int32)
-        indptr = np.searchsorted(uniq // self.n_dofs, np.arange(self.n_dofs + 1))
-        self._indptr = indptr.astype(np.int32)
-        self.nnz = len(uniq)
+        self._scatter, self._indices, self._indptr = self._block_pattern()
+        self.nnz = len(self._indices)
+        self._edofs_flat: IntArray = self.edofs.ravel()
+        self._scatter_iso: IntArray | None = None  # scatter of the δ_ij node-block entries (built on use)
         # small-strain taut material tangent (the predictor for relaxed elements)
         self._ddw_ref = law.energy_derivatives(np.array([[1.0 + 2e-6, 1.0 + 2e-6, 0.0]]))[2][0]
         # the last law evaluation: Newton evaluates the accepted line-search point a second time
@@ -107,6 +108,49 @@ class MembraneKernel:
         self._last_c: FloatArray | None = None
         self._last_derivatives: tuple[FloatArray, FloatArray, FloatArray] | None = None
         self._last_law: MembraneLaw | None = None
+
+    def _block_pattern(self) -> tuple[IntArray, NDArray[np.int32], NDArray[np.int32]]:
+        """The CSR pattern of the 3×3 node blocks and the scatter map of the (m, 81) element entries.
+
+        Built from the node graph (9 node pairs per element, not 81 dof pairs): node ``a`` with
+        sorted neighbours ``nidx[nptr[a]:nptr[a+1]]`` (itself included, degree ``d_a``) owns dof rows
+        ``3a + i`` of ``3 d_a`` entries each, starting at ``9 nptr[a] + 3 d_a i``; entry
+        ``(3a + i, 3b + j)`` sits ``3 (position of b in the row) + j`` further. Same pattern (sorted
+        columns) as ``np.unique`` over all dof pairs, at a ninth of the sorting work.
+
+        Returns
+        -------
+        scatter
+            (81 m,) position in the CSR data of element entry ``(e, 9 p + q)``.
+        indices, indptr
+            The CSR column indices (nnz,) and row pointers (3 n + 1,), int32.
+        """
+        el = self.elements
+        m, n = len(el), self.n_nodes
+        a_nodes = np.repeat(el, 3, axis=1).ravel()  # (9 m,) node pair (a, b) of element e, a-major
+        b_nodes = np.tile(el, (1, 3)).ravel()
+        uniq, pair = np.unique(a_nodes * n + b_nodes, return_inverse=True)
+        pair = pair.reshape(m, 3, 3)  # position of (a, b) among all node pairs
+        nidx = uniq % n
+        nptr = np.searchsorted(uniq // n, np.arange(n + 1))
+        deg = np.diff(nptr)
+        # dof rows 3a + i: start 9 nptr[a] + 3 deg[a] i, length 3 deg[a]
+        starts = (9 * nptr[:-1, None] + 3 * deg[:, None] * np.arange(3)[None, :]).ravel()
+        indptr = np.append(starts, 9 * nptr[-1]).astype(np.int32)
+        indices = np.empty(9 * int(nptr[-1]), dtype=np.int32)
+        for i in range(3):
+            # row 3a + i lists, for each neighbour b (sorted), the columns 3b, 3b + 1, 3b + 2
+            pos = (9 * np.repeat(nptr[:-1], deg) + 3 * np.repeat(deg, deg) * i
+                   + 3 * (np.arange(int(nptr[-1])) - np.repeat(nptr[:-1], deg)))
+            for j in range(3):
+                indices[pos + j] = 3 * nidx + j
+        # element entry (a_local, i, b_local, j) → 9 nptr[a] + 3 deg[a] i + 3 (pair − nptr[a]) + j
+        a_glob = el[:, :, None]  # (m, 3, 1)
+        base = 9 * nptr[a_glob] + 3 * (pair - nptr[a_glob])  # (m, 3 a, 3 b)
+        ii = np.arange(3)
+        scatter = (base[:, :, None, :, None] + 3 * deg[a_glob][:, :, None, :, None] * ii[None, None, :, None, None]
+                   + ii[None, None, None, None, :])  # (m, a, i, b, j)
+        return scatter.reshape(-1).astype(np.int64), indices, indptr
 
     def law_derivatives(self, c: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``law.energy_derivatives(c)`` for (m, 3) ``c``, reusing the previous call for identical ``c``.
@@ -126,7 +170,7 @@ class MembraneKernel:
     def deformation_gradient(self, x: FloatArray) -> FloatArray:
         """(m, 3, 2) deformation gradient of each element for nodal positions ``x`` (n, 3)."""
         xe = x[self.elements]  # (m, 3, 3): node, component
-        return np.asarray(np.einsum("mai,maj->mij", xe, self.grad), dtype=float)
+        return np.asarray(np.matmul(xe.transpose(0, 2, 1), self.grad), dtype=float)
 
     def cauchy_green(self, x: FloatArray) -> FloatArray:
         """(m, 3) ``(C11, C22, C12)`` of each element."""
@@ -147,7 +191,6 @@ class MembraneKernel:
         stretches the band by the right amount instead of overshooting along the residual stiffness.
         """
         f = self.deformation_gradient(x)
-        f1, f2 = f[:, :, 0], f[:, :, 1]
         c = _cauchy_green_of(f)
         w, dw, ddw = self.law_derivatives(c)
         if tangent and predictor:
@@ -155,39 +198,81 @@ class MembraneKernel:
             if np.any(relaxed):
                 ddw = ddw.copy()
                 ddw[relaxed] = self._ddw_ref
+        m = len(c)
         scale = self.area * self.level
         dw = dw * self.level[:, None]
-        g0 = self.grad[:, :, 0]  # (m, 3)
-        g1 = self.grad[:, :, 1]
-        # B[m, k, a, i] = ∂c_k / ∂x_{a,i}
-        b4 = np.empty((len(c), 3, 3, 3))
-        b4[:, 0] = 2.0 * g0[:, :, None] * f1[:, None, :]
-        b4[:, 1] = 2.0 * g1[:, :, None] * f2[:, None, :]
-        b4[:, 2] = g0[:, :, None] * f2[:, None, :] + g1[:, :, None] * f1[:, None, :]
-        b = b4.reshape(len(c), 3, 9)
-        re = self.area[:, None] * np.matmul(dw[:, None, :], b)[:, 0, :]  # (m, 9)
-        residual = np.bincount(self.edofs.ravel(), weights=re.ravel(), minlength=self.n_dofs).astype(float)
-        fscale = np.bincount(self.edofs.ravel(), weights=np.abs(re).ravel(), minlength=self.n_dofs).astype(float)
+        # element forces r[a, i] = A Σ_αβ G[a, α] S[α, β] F[i, β] with S = 2 ∂W/∂C (m, 2, 2)
+        s2 = np.empty((m, 2, 2))
+        s2[:, 0, 0] = 2.0 * dw[:, 0]
+        s2[:, 1, 1] = 2.0 * dw[:, 1]
+        s2[:, 0, 1] = dw[:, 2]
+        s2[:, 1, 0] = dw[:, 2]
+        s2 *= self.area[:, None, None]
+        gs = np.matmul(self.grad, s2)  # (m, 3 nodes, 2)
+        re = np.matmul(gs, f.transpose(0, 2, 1)).reshape(m, 9)  # (m, 9): node a, component i
+        residual = np.asarray(np.bincount(self._edofs_flat, weights=re.ravel(), minlength=self.n_dofs), dtype=float)
+        fscale = np.asarray(np.bincount(self._edofs_flat, weights=np.abs(re).ravel(), minlength=self.n_dofs),
+                            dtype=float)
         k = None
         if tangent:
-            ddw_s = ddw * scale[:, None, None]
-            ke = np.matmul(b.transpose(0, 2, 1), np.matmul(ddw_s, b))
-            # geometric part: δ_ij (2 W1 g0a g0b + 2 W2 g1a g1b + W3 (g0a g1b + g1a g0b))
-            geo = (
-                2.0 * dw[:, 0, None, None] * g0[:, :, None] * g0[:, None, :]
-                + 2.0 * dw[:, 1, None, None] * g1[:, :, None] * g1[:, None, :]
-                + dw[:, 2, None, None] * (g0[:, :, None] * g1[:, None, :] + g1[:, :, None] * g0[:, None, :])
-            ) * self.area[:, None, None]
-            ke = ke.reshape(len(c), 3, 3, 3, 3)
-            for i in range(3):
-                ke[:, :, i, :, i] += geo
-            k = self.assemble(ke.reshape(len(c), 81))
+            ke = self._element_tangents(f, ddw * scale[:, None, None], np.matmul(gs, self._grad_t))
+            k = self.assemble(ke)
         return MembraneEvaluation(float(np.sum(scale * w)), residual, k, fscale, c, dw)
 
-    def assemble(self, element_matrices: FloatArray) -> sp.csr_matrix:
-        """Sum (m, 81) element matrices (row-major 9×9 over element dofs) into the CSR pattern."""
+    def _element_tangents(self, f: FloatArray, ddw_s: FloatArray, geo: FloatArray) -> FloatArray:
+        """(m, 81) element tangents ``Bᵀ (A e W_cc) B + (G S Gᵀ) ⊗ I``, computed in cache-sized chunks.
+
+        ``f`` (m, 3, 2) deformation gradients, ``ddw_s`` (m, 3, 3) area- and level-scaled ``∂²W/∂c²``,
+        ``geo`` (m, 3, 3) the geometric node coupling ``G S Gᵀ`` (area- and level-scaled).
+        """
+        m = len(f)
+        out = np.empty((m, 81))
+        g0x2, g1x2 = self._g0x2, self._g1x2
+        g0, g1 = self.grad[:, :, 0], self.grad[:, :, 1]
+        for lo in range(0, m, _CHUNK):
+            hi = min(lo + _CHUNK, m)
+            fc = f[lo:hi]
+            # B[m, k, a, i] = ∂c_k / ∂x_{a,i}: 2 g0⊗f1, 2 g1⊗f2, g0⊗f2 + g1⊗f1 (einsum: the fastest outer products)
+            b4 = np.empty((hi - lo, 3, 3, 3))
+            np.einsum("ma,mi->mai", g0x2[lo:hi], fc[:, :, 0], out=b4[:, 0])
+            np.einsum("ma,mi->mai", g1x2[lo:hi], fc[:, :, 1], out=b4[:, 1])
+            np.einsum("ma,mi->mai", g0[lo:hi], fc[:, :, 1], out=b4[:, 2])
+            b4[:, 2] += np.einsum("ma,mi->mai", g1[lo:hi], fc[:, :, 0])
+            b = b4.reshape(hi - lo, 3, 9)
+            ke = out[lo:hi].reshape(hi - lo, 9, 9)
+            np.matmul(b.transpose(0, 2, 1), np.matmul(ddw_s[lo:hi], b), out=ke)
+            k5 = ke.reshape(hi - lo, 3, 3, 3, 3)
+            for i in range(3):
+                k5[:, :, i, :, i] += geo[lo:hi]
+        return out
+
+    def assemble(self, element_matrices: FloatArray, node_blocks: FloatArray | None = None) -> sp.csr_matrix:
+        """Sum element matrices into the CSR pattern.
+
+        Parameters
+        ----------
+        element_matrices
+            (m, 81) element matrices, row-major 9×9 over the element dofs ``3 a + i``.
+        node_blocks
+            Optional (m, 3, 3) matrices ``g[a, b]`` added as ``g[a, b] δ_ij`` (an isotropic
+            coupling of nodes ``a`` and ``b``, e.g. the geometric stiffness), or ``None``.
+
+        Returns
+        -------
+        scipy.sparse.csr_matrix
+            (3 n, 3 n) with the kernel's fixed sparsity pattern (sorted indices).
+        """
         data = np.bincount(self._scatter, weights=element_matrices.ravel(), minlength=self.nnz)
-        return sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs, self.n_dofs))
+        if node_blocks is not None:
+            if self._scatter_iso is None:
+                m = len(self.elements)
+                sc = self._scatter.reshape(m, 3, 3, 3, 3)  # element node a, component i, node b, component j
+                self._scatter_iso = np.stack([sc[:, :, i, :, i] for i in range(3)], axis=-1).reshape(-1)
+            blocks = np.broadcast_to(np.asarray(node_blocks, dtype=float)[..., None], (*node_blocks.shape, 3))
+            data += np.bincount(self._scatter_iso, weights=blocks.ravel(), minlength=self.nnz)
+        out = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs, self.n_dofs))
+        out.has_sorted_indices = True
+        return out
 
     def current_node_area(self, x: FloatArray) -> FloatArray:
         """(n,) lumped nodal area of the deformed membrane [m²] (one third of each current triangle)."""

@@ -33,10 +33,21 @@ def section_hull(body: Body, height: float, n_points: int = 512) -> FloatArray:
     hull = ConvexHull(sec)
     pts = sec[hull.vertices]  # counter-clockwise for 2-D hulls
     centre = pts.mean(axis=0)
-    # start at the hull point in the −y direction from the centre
-    ang = np.arctan2(pts[:, 1] - centre[1], pts[:, 0] - centre[0])
-    start = int(np.argmin(np.abs(np.angle(np.exp(1j * (ang + 0.5 * np.pi))))))
-    pts = np.roll(pts, -start, axis=0)
+    # start exactly where the ray from the centre in −y crosses the hull: on a mirror-symmetric
+    # body that is the symmetry plane even where the hull bridges a concavity (the spine), so the
+    # placement — and the worn belt — keep the body's symmetry
+    nxt = np.roll(pts, -1, axis=0)
+    dx = nxt[:, 0] - pts[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (centre[0] - pts[:, 0]) / dx
+    y = pts[:, 1] + t * (nxt[:, 1] - pts[:, 1])
+    ok = (dx != 0.0) & (t >= 0.0) & (t < 1.0) & (y < centre[1])
+    if np.any(ok):
+        e = int(np.flatnonzero(ok)[np.argmin(y[ok])])
+        cross = np.array([centre[0], y[e]])
+        pts = np.vstack([cross, pts[e + 1:], pts[: e + 1]])
+        if np.allclose(pts[1], cross, rtol=0.0, atol=1e-12 * float(np.ptp(sec))):
+            pts = np.delete(pts, 1, axis=0)  # the crossing was a hull vertex
     closed = np.vstack([pts, pts[:1]])
     seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
     s = np.concatenate([[0.0], np.cumsum(seg)])

@@ -63,6 +63,10 @@ class WearingResult:
         (n, 3) applied nodal forces (end loads) [N], or ``None``.
     friction_anchors
         (n, 3) stick anchor points of the friction law [m] (to continue a solve), or ``None``.
+    donned_positions
+        (n, 3) positions [m] when friction took over: the settled state of a held donning, else
+        the start of the solve; ``positions − donned_positions`` is the belt's displacement since
+        donning. ``None`` for results saved before 0.2.
     residual_history
         Residual norms [N], one per Newton iteration.
     """
@@ -87,6 +91,7 @@ class WearingResult:
     element_zones: IntArray
     external_force: FloatArray | None = None
     friction_anchors: FloatArray | None = None
+    donned_positions: FloatArray | None = None
     zone_names: tuple[str, ...] = ("band",)
     residual_history: list[float] = field(default_factory=list)
     load_steps: int = 0

@@ -4,13 +4,21 @@
 finds the equilibrium of the compression-free membrane in frictional contact with the body
 by Newton's method (:mod:`.newton`) over a sequence of load steps:
 
-1. **penalty continuation** for the first wrap: the normal law is stiffened
-   ``continuation = (1e-2, 1e-1, 1)`` (a stiff law at once fails for a band laid on the
-   surface with no pressure yet);
-2. for open bands with end loads, the loads are ramped in ``load_steps`` steps.
+1. **donning** (closed bands, ``donning="held"``): the band is held at its placement height
+   — the middle node of every pattern column by a stiff spring along ``vertical`` — and
+   settles around the body without friction, with the contact law stiffened through
+   ``continuation`` (a stiff penalty at once fails for a band laid on the surface with no
+   pressure yet; the soft-tissue law needs no continuation);
+2. **letting go**: friction is switched on with the settled state as its reference and the
+   holding forces are ramped to zero in ``load_steps`` steps; what friction cannot hold slides;
+3. for open bands with end loads, the loads are ramped in ``load_steps`` steps.
 
-A failing step is bisected (up to ``max_bisections`` times) before :class:`ConvergenceError`
-is raised. Friction anchors are updated after each converged step. The outcome is a
+With friction each step is solved as a fixed point of *frozen-limit* problems: with the
+Coulomb limits ``μ A p`` frozen, friction has a potential, the step is an energy minimisation
+(energy line search, symmetric tangent), and the limits are updated until they change by less
+than ``coulomb_rtol`` — Coulomb's law then holds to that accuracy. A failing step is bisected
+(up to ``max_bisections`` times) before :class:`ConvergenceError` is raised. Friction anchors
+are updated after each converged step. The outcome is a
 :class:`~supportfem.solver.result.WearingResult` whose ``status`` is ``"converged"``,
 ``"no contact"`` (an equilibrium that never touches the body) or ``"sliding"`` (the belt
 slid along the body by more than ``max_drift`` — there is no static equilibrium).
@@ -18,6 +26,7 @@ slid along the body by more than ``max_drift`` — there is no static equilibriu
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
@@ -27,7 +36,7 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_positive, check_real, fail
-from ..errors import ConvergenceError
+from ..errors import ConvergenceError, ExtrapolationWarning
 from ..geometry.bodies import Body
 from ..geometry.pattern import Band, PatternMesh
 from ..materials.contact_law import NormalContactLaw, PenaltyContact
@@ -35,7 +44,7 @@ from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
-from .newton import NewtonOptions, newton, proximal_newton
+from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 from .placement import place_on_body
 from .result import WearingResult
 
@@ -84,14 +93,43 @@ class ElasticFieldLike(Protocol):
 ProgressCallback = Callable[[str, dict[str, Any]], None]
 
 
+class _Hold:
+    """Springs holding ``nodes`` along ``direction`` at ``anchor`` (the wearer's hands at donning).
+
+    Energy ``½ Σ k_i ((x_i − a_i)·d)²``: only the motion along ``d`` is held, the band is free to
+    settle around the body and to contract across its width.
+    """
+
+    def __init__(self, nodes: NDArray[np.int64], direction: FloatArray, anchor: FloatArray,
+                 stiffness: FloatArray, n: int) -> None:
+        self.nodes = nodes
+        self.d = direction
+        self.anchor = anchor
+        self.k = stiffness
+        dd = np.outer(direction, direction)
+        rows = (3 * nodes[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
+        self.tangent = sp.csr_matrix(
+            ((stiffness[:, None, None] * dd[None]).ravel(), (rows.ravel(), rows.transpose(0, 2, 1).ravel())),
+            shape=(3 * n, 3 * n),
+        )
+
+    def forces(self, x: FloatArray) -> tuple[float, FloatArray]:
+        """Energy [J] and (n_nodes, 3) forces [N] of the springs on the band at positions ``x``."""
+        s = (x[self.nodes] - self.anchor) @ self.d
+        f = np.zeros_like(x)
+        f[self.nodes] = -(self.k * s)[:, None] * self.d[None, :]
+        return 0.5 * float(np.sum(self.k * s * s)), f
+
+
 class _Problem:
-    """Membrane + contact − external work, as a :class:`~.newton.NonlinearProblem`."""
+    """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`."""
 
     def __init__(self, kernel: MembraneKernel, contact: NodalContact, f_ext: FloatArray, floor: float) -> None:
         self.kernel = kernel
         self.contact = contact
         self.f_ext = f_ext
         self.floor = floor
+        self.hold: _Hold | None = None
         self.last: ContactEvaluation | None = None
 
     def evaluate(
@@ -103,12 +141,118 @@ class _Problem:
         self.last = c
         energy = m.energy + c.energy - float(self.f_ext @ x)
         r = m.residual + c.residual - self.f_ext
+        if self.hold is not None:
+            e_h, f_h = self.hold.forces(xs)
+            energy += e_h
+            r = r - f_h.ravel()
         k = None
         if tangent:
             assert m.tangent is not None and c.tangent is not None
             k = (m.tangent + c.tangent).tocsr()
+            if self.hold is not None:
+                k = (k + self.hold.tangent).tocsr()
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
         return energy, r, k, scale
+
+
+def midline_nodes(points: FloatArray, triangles: NDArray[np.int64]) -> NDArray[np.int64]:
+    """One node per column of the pattern: the node nearest the middle of the column's width.
+
+    Columns are the distinct ``u`` of a structured (mapped) pattern mesh, else bins of the median
+    edge length along ``u``. ``points`` (n, 2) pattern coordinates [m], ``triangles`` (m, 3).
+    """
+    u, v = points[:, 0], points[:, 1]
+    col = np.unique(np.round(u, 9), return_inverse=True)[1]
+    if col.max() + 1 > 0.5 * len(u):  # unstructured: bin by the typical edge length
+        e = points[triangles[:, [1, 2, 0]]] - points[triangles]
+        h = float(np.median(np.linalg.norm(e, axis=2)))
+        col = np.floor((u - u.min()) / h).astype(np.int64)
+    ncol = int(col.max()) + 1
+    vmin = np.full(ncol, np.inf)
+    vmax = np.full(ncol, -np.inf)
+    np.minimum.at(vmin, col, v)
+    np.maximum.at(vmax, col, v)
+    off = np.abs(v - 0.5 * (vmin + vmax)[col])
+    order = np.lexsort((off, col))
+    first = np.concatenate([[True], np.diff(col[order]) != 0])
+    return np.asarray(np.sort(order[first]), dtype=np.int64)
+
+
+def _newton_or_proximal(
+    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: Any,
+    opts: NewtonOptions, stop: Callable[[FloatArray], str],
+) -> NewtonOutcome:
+    out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
+    if out.converged or out.reason == "sliding":
+        return out
+    prox = proximal_newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
+    return NewtonOutcome(prox.x, prox.converged, out.iterations + prox.iterations, out.history + prox.history,
+                         prox.reason)
+
+
+def _coulomb_fixed_point(
+    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: Any,
+    opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
+) -> NewtonOutcome:
+    """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
+
+    With the Coulomb limits ``L_i = μ A_i p_i`` frozen at their values at the start, friction
+    has a potential (a regularised Tresca problem): the step is an energy minimisation, solved
+    by Newton with the energy line search and a symmetric tangent. The limits are then updated
+    to the new normal forces and the step re-solved from there, until the largest change of a
+    limit is below ``tol`` times the largest limit — the state then satisfies Coulomb's law to
+    that accuracy. (Plain Newton on the non-associated Coulomb residual stalled at 1e-5 relative
+    on the torso with most of the contact zone slipping.) If the fixed point fails or reports
+    sliding, the step is retried from its start by Newton on the Coulomb residual itself (residual
+    line search), which then decides.
+    """
+    contact = problem.contact
+    if contact.friction <= 0.0:
+        return _newton_or_proximal(problem, x, free, mass, solve, opts, stop)
+    x_start = x
+    _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
+    assert problem.last is not None
+    contact.frozen_limit = mu * problem.last.normal_force
+    iterations, history = 0, []
+    out = NewtonOutcome(x, False, 0, [], "no iteration")
+    change = 1.0
+    try:
+        for _ in range(max_outer):
+            # inexact inner solves while the limits still move; the last one to the full tolerance
+            lmax = float(np.max(contact.frozen_limit))
+            inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
+            eopts = replace(opts, line_search="energy", rtol=inner)
+            out = _newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
+            iterations += out.iterations
+            history.extend(out.history)
+            if not out.converged:
+                break
+            x = out.x
+            if change <= tol:  # limits settled and the equilibrium solved tightly
+                break
+            _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
+            new = mu * problem.last.normal_force
+            change = float(np.max(np.abs(new - contact.frozen_limit))) / max(float(np.max(new)), 1e-300)
+            contact.frozen_limit = new
+        else:
+            out = NewtonOutcome(x, False, 0, [], "Coulomb fixed point did not converge")
+    finally:
+        contact.frozen_limit = None
+    if not out.converged:
+        # fall back to Newton on the Coulomb residual itself (residual line search) from the start;
+        # also when the frozen limits said "sliding": limits frozen at the last state lag behind a
+        # growing load (a capstan strap pulled harder presses harder), so only this decides
+        plain = _newton_or_proximal(problem, x_start, free, mass, solve, opts, stop)
+        return NewtonOutcome(plain.x, plain.converged, iterations + plain.iterations, history + plain.history,
+                             plain.reason)
+    return NewtonOutcome(out.x, out.converged, iterations, history, out.reason)
+
+
+@dataclass(frozen=True)
+class _Step:
+    contact: float  # factor on the contact law
+    load: float  # fraction of the end loads applied
+    release: float  # fraction of the donning hold released (held while < 0)
 
 
 def _end_tangent(x0: FloatArray, pattern: PatternMesh, nodes: NDArray[np.int64], outward_sign: float) -> FloatArray:
@@ -135,6 +279,8 @@ def solve_wearing(
     initial_positions: ArrayLike | None = None,
     initial_state: WearingResult | None = None,
     continuation: Sequence[float] = (1e-2, 1e-1, 1.0),
+    donning: str = "held",
+    vertical: ArrayLike = (0.0, 0.0, 1.0),
     load_steps: int = 4,
     max_drift: float | None = None,
     max_bisections: int = 4,
@@ -143,6 +289,7 @@ def solve_wearing(
     rtol: float = 1e-10,
     intermediate_rtol: float = 1e-5,
     max_iterations: int = 60,
+    coulomb_rtol: float = 1e-6,
     progress: ProgressCallback | None = None,
 ) -> WearingResult:
     """Wear ``band`` made of ``fabric`` on ``body`` and return the static equilibrium.
@@ -169,7 +316,8 @@ def solve_wearing(
         Normal contact law; default :class:`PenaltyContact` with ``k = 100 Y / h²`` and a smooth
         onset over ``10⁻⁴ h``.
     tangential_stiffness
-        Stick stiffness ``k_t`` [Pa/m] (default: the penalty stiffness ``100 Y / h²``).
+        Stick stiffness ``k_t`` [Pa/m] (default: the contact law's ``shear_stiffness()`` if it has
+        one — the soft-tissue law does — else the penalty stiffness ``100 Y / h²``).
     ends
         For open bands: the conditions at ``u = 0`` and ``u = L`` (:class:`EndLoad` or :class:`Clamp`).
     initial_positions
@@ -180,8 +328,19 @@ def solve_wearing(
         continuation is done (a loading path, e.g. hang equal weights, then increase one).
     continuation
         Factors the contact law is scaled by in the first load steps (last must be 1).
+    donning
+        How a closed band is put on. ``"held"`` (default): the wearer holds the band at its
+        placement height while it settles around the body — the middle node of every pattern
+        column is held along ``vertical`` by a stiff spring and friction is off — then lets go:
+        friction is switched on with the settled state as its reference, and the holding forces
+        are ramped down to zero in ``load_steps`` steps, so friction takes over the share of the
+        load it can (a band it cannot hold is reported as ``"sliding"``). ``"free"``: friction acts
+        from the placement on and nothing is held. Open bands and ``initial_state`` runs are never
+        held.
+    vertical
+        (3,) direction the band is held in while donning (default ``+z``).
     load_steps
-        Number of steps the end loads are ramped in.
+        Number of steps the end loads are ramped in, and the donning hold released in.
     max_drift
         Mean tangential displacement [m] of the contact nodes beyond which the belt is reported
         as ``"sliding"`` (default: half the band's width, at least 2 cm).
@@ -199,6 +358,9 @@ def solve_wearing(
         Looser tolerance of the load steps before the last (they only lead the way).
     max_iterations
         Newton iterations per load step.
+    coulomb_rtol
+        With friction, each load step solves frozen-limit (Tresca) problems until the Coulomb
+        limits ``μ A p`` change by less than this fraction of the largest limit.
     progress
         Called as ``progress(event, info)`` after every load step.
 
@@ -224,7 +386,14 @@ def solve_wearing(
     max_bisections = check_int(max_bisections, "max_bisections", low=0)
     max_iterations = check_int(max_iterations, "max_iterations", low=1)
     rtol = check_real(rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
+    coulomb_rtol = check_real(coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
     cont = [check_positive(c, "continuation") for c in continuation]
+    if donning not in ("held", "free"):
+        raise fail("donning", "'held' or 'free'", donning)
+    up = check_array(vertical, "vertical", shape=(3,))
+    if not np.linalg.norm(up) > 0.0:
+        raise fail("vertical", "a non-zero direction", vertical)
+    up = up / np.linalg.norm(up)
     if not cont or abs(cont[-1] - 1.0) > 1e-12:
         raise fail("continuation", "a sequence of positive factors ending with 1", continuation)
     if isinstance(band, PatternMesh):
@@ -303,7 +472,12 @@ def solve_wearing(
     modulus = float(fabric.law.reference_modulus)
     k_pen = 100.0 * modulus / h**2
     base_law: NormalContactLaw = PenaltyContact(k_pen, onset=1e-4 * h) if contact is None else contact
-    kt = k_pen if tangential_stiffness is None else check_positive(tangential_stiffness, "tangential_stiffness")
+    if tangential_stiffness is not None:
+        kt = check_positive(tangential_stiffness, "tangential_stiffness")
+    elif callable(shear := getattr(contact, "shear_stiffness", None)):
+        kt = float(shear())  # a soft body: the stick stiffness of its layer in shear
+    else:
+        kt = k_pen
     nodal = NodalContact(
         body, base_law, kernel.node_area, friction=mu, tangential_stiffness=kt, predictor_depth=1e-3 * h
     )
@@ -321,21 +495,30 @@ def solve_wearing(
         rtol=rtol, max_iterations=max_iterations, line_search="residual" if mu > 0 else "energy"
     )
 
-    # load steps: (contact factor, load factor)
+    # ---- steps: contact continuation (held at donning), hold release, end-load ramp --------
+    held = donning == "held" and initial_state is None and pattern.closed
     has_loads = bool(np.any(f_ext != f_start))
-    ramp = [j / load_steps for j in range(1, load_steps + 1)] if has_loads else [1.0]
-    steps: list[tuple[float, float]] = [(c, ramp[0]) for c in cont] + [(1.0, r) for r in ramp[1:]]
+    ramp = [j / load_steps for j in range(1, load_steps + 1)]
+    steps: list[_Step] = []
+    if held:  # closed bands: no end loads
+        steps += [_Step(c, 1.0, -1.0) for c in cont] + [_Step(1.0, 1.0, r) for r in ramp]
+    else:
+        lramp = ramp if has_loads else [1.0]
+        steps += [_Step(c, lramp[0], 1.0) for c in cont] + [_Step(1.0, r, 1.0) for r in lramp[1:]]
 
-    start = x0.copy()
+    hold_nodes = midline_nodes(pattern.points, pattern.triangles) if held else np.zeros(0, dtype=np.int64)
+    hold_k = k_pen * kernel.node_area[hold_nodes]
+    f_hold = np.zeros(3 * n)
+    reference = x0.copy()  # positions the drift is measured from (the donned state once released)
 
     def drift(xf: FloatArray) -> str:
         ev = problem.last
-        if ev is None:
+        if ev is None or problem.hold is not None:
             return ""
         touching = ev.normal_force > 0.0
         if not np.any(touching):
             return ""
-        d = xf.reshape(-1, 3)[touching] - start[touching]
+        d = xf.reshape(-1, 3)[touching] - reference[touching]
         nrm = ev.query.normal[touching]
         t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
         mean_t = float(np.linalg.norm(t.mean(axis=0)))
@@ -345,67 +528,87 @@ def solve_wearing(
     history: list[float] = []
     iterations = 0
     status = "converged"
-    done: tuple[float, float] = (1.0 if initial_state is not None else 0.0, 0.0)
+    done = _Step(1.0 if initial_state is not None else 0.0, 0.0, -1.0 if held else 1.0)
     queue = list(steps)
     bisections = 0
     step_index = 0
-    while queue:
-        cfac, lfac = queue[0]
-        nodal.law = base_law if cfac == 1.0 else base_law.scaled(cfac)
-        problem.f_ext = f_start + (f_ext - f_start) * lfac
-        final = len(queue) == 1
-        opts = options if final else replace(options, rtol=max(rtol, intermediate_rtol))
-        out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=drift)
-        iterations += out.iterations
-        history.extend(out.history)
-        if not out.converged and out.reason != "sliding":
-            out = proximal_newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=drift)
+    # trial states inside the iterations may stretch the fabric beyond its curves; only the
+    # final state is checked against the curves' extrapolation policy (below)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        while queue:
+            step = queue[0]
+            holding = step.release < 0.0
+            if holding and problem.hold is None:
+                problem.hold = _Hold(hold_nodes, up, x0[hold_nodes].copy(), hold_k, n)
+            if not holding and problem.hold is not None:
+                # let go: the hands' forces become dead loads that are ramped down to zero
+                _, f_h = problem.hold.forces(x.reshape(-1, 3))
+                f_hold = f_h.ravel()
+                problem.hold = None
+                nodal.reset_anchors(x.reshape(-1, 3))
+                reference = x.reshape(-1, 3).copy()
+            nodal.friction = 0.0 if holding else mu
+            nodal.law = base_law if step.contact == 1.0 else base_law.scaled(step.contact)
+            problem.f_ext = f_start + (f_ext - f_start) * step.load + (1.0 - max(step.release, 0.0)) * f_hold
+            final = len(queue) == 1
+            opts = options if final else replace(options, rtol=max(rtol, intermediate_rtol))
+            if holding:
+                opts = replace(opts, line_search="energy")
+            ctol = coulomb_rtol if final else max(coulomb_rtol, intermediate_rtol)
+            out = _coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
             iterations += out.iterations
             history.extend(out.history)
-        if out.reason == "sliding":
+            if out.reason == "sliding":
+                x = out.x
+                status = "sliding"
+                break
+            if not out.converged:
+                if bisections >= max_bisections and mu > 0.0 and not holding and problem.last is not None:
+                    ev_f = problem.last
+                    touching = ev_f.normal_force > 0.0
+                    slipping = touching & ~ev_f.stick
+                    if np.any(touching) and np.count_nonzero(slipping) >= slide_fraction * np.count_nonzero(touching):
+                        # no static equilibrium and (nearly) the whole contact zone at the Coulomb limit
+                        x = out.x
+                        status = "sliding"
+                        break
+                if bisections >= max_bisections:
+                    raise ConvergenceError(
+                        f"Newton failed in load step {step_index} (contact factor {step.contact:g}, load factor "
+                        f"{step.load:g}, hold released {max(step.release, 0.0):g}): {out.reason}; residual "
+                        f"{out.history[-1] if out.history else float('nan'):.3e} N.",
+                        residual_history=out.history,
+                        load_step=step_index,
+                        remedy="try more load steps (load_steps, a longer continuation), a smaller contact "
+                        "stiffness, a finer element_size, or check that the belt can rest on the body.",
+                    )
+                bisections += 1
+                if step.contact < 1.0 or done.contact < 1.0:
+                    mid_c = float(np.sqrt(done.contact * step.contact)) if done.contact > 0 else 0.3 * step.contact
+                else:
+                    mid_c = 1.0
+                mid_l = 0.5 * (done.load + step.load) if has_loads else step.load
+                if holding:
+                    mid_r = step.release
+                else:
+                    mid_r = 0.5 * (max(done.release, 0.0) + step.release)
+                queue.insert(0, _Step(mid_c, mid_l, mid_r))
+                continue
             x = out.x
-            status = "sliding"
-            break
-        if not out.converged:
-            if bisections >= max_bisections and mu > 0.0 and problem.last is not None:
-                ev_f = problem.last
-                touching = ev_f.normal_force > 0.0
-                slipping = touching & ~ev_f.stick
-                if np.any(touching) and np.count_nonzero(slipping) >= slide_fraction * np.count_nonzero(touching):
-                    # no static equilibrium and (nearly) the whole contact zone at the Coulomb limit
-                    x = out.x
-                    status = "sliding"
-                    break
-            if bisections >= max_bisections:
-                raise ConvergenceError(
-                    f"Newton failed in load step {step_index} (contact factor {cfac:g}, load factor {lfac:g}): "
-                    f"{out.reason}; residual {out.history[-1] if out.history else float('nan'):.3e} N.",
-                    residual_history=out.history,
-                    load_step=step_index,
-                    remedy="try more load steps (load_steps, a longer continuation), a smaller contact "
-                    "stiffness, a finer element_size, or check that the belt can rest on the body.",
-                )
-            bisections += 1
-            if cfac < 1.0 or done[0] < 1.0:
-                mid_c = float(np.sqrt(done[0] * cfac)) if done[0] > 0 else 0.3 * cfac
-            else:
-                mid_c = 1.0
-            mid_l = 0.5 * (done[1] + lfac) if has_loads else lfac
-            queue.insert(0, (mid_c, mid_l))
-            continue
-        x = out.x
-        assert problem.last is not None
-        problem.evaluate(x, tangent=False, first=False)
-        assert problem.last is not None
-        nodal.commit(x.reshape(-1, 3), problem.last)
-        done = (cfac, lfac)
-        queue.pop(0)
-        step_index += 1
-        if progress is not None:
-            progress("load step", {"step": step_index, "contact_factor": cfac, "load_factor": lfac,
-                                   "iterations": out.iterations, "residual": out.history[-1] if out.history else 0.0})
+            problem.evaluate(x, tangent=False, first=False)
+            assert problem.last is not None
+            nodal.commit(x.reshape(-1, 3), problem.last)
+            done = step
+            queue.pop(0)
+            step_index += 1
+            if progress is not None:
+                progress("load step", {"step": step_index, "contact_factor": step.contact, "load_factor": step.load,
+                                       "hold_released": max(step.release, 0.0), "iterations": out.iterations,
+                                       "residual": out.history[-1] if out.history else 0.0})
 
     xs = x.reshape(-1, 3)
+    fabric.law.energy_derivatives(kernel.cauchy_green(xs))  # warns if the final state extrapolates
     problem.evaluate(x, tangent=False, first=False)
     ev = problem.last
     assert ev is not None
@@ -436,9 +639,11 @@ def solve_wearing(
         element_zones=pattern.zones.copy(),
         external_force=problem.f_ext.reshape(-1, 3).copy(),
         friction_anchors=None if nodal.anchor is None else nodal.anchor.copy(),
+        donned_positions=reference.copy(),
         zone_names=tuple(pattern.zone_names),
         residual_history=history,
         load_steps=step_index,
         info={"friction": mu, "element_size": h, "height": z0, "penalty_stiffness": k_pen,
-              "tangential_stiffness": kt, "linear_solver": linear_solver, "drift_limit": drift_limit},
+              "tangential_stiffness": kt, "linear_solver": linear_solver, "drift_limit": drift_limit,
+              "donning": "held" if held else "free"},
     )

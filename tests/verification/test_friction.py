@@ -5,7 +5,8 @@
   ``T0``, then friction is switched on and ``T1`` raised (the loading path of a capstan experiment).
   A stiff strap (modulus 1e5 N/m) keeps the elastic stretch of the ends well below the 2 mm drift bound.
 * Cone: a pre-stretched closed band on a cone of half-angle β is pushed towards the narrow end with a
-  tangential/normal force ratio ``tan β``; it stays put when ``tan β < μ`` and slides when ``tan β > μ``.
+  tangential/normal force ratio ``tan β``; once put on (held donning) it stays put when ``tan β < μ``
+  (drift since donning < 2 mm) and slides when ``tan β > μ``.
 
 These solves are long (hundreds of Newton iterations through stick–slip), so they run under the
 ``slow`` marker: ``pytest -m slow``.
@@ -67,7 +68,9 @@ def test_band_on_cone_sticks_or_slides(tan_beta: float, mu: float) -> None:
     res = sf.solve_wearing(band, FABRIC, body, friction=mu, element_size=0.005, height=height / 2, max_drift=1.0)
     if tan_beta < mu:
         assert res.status == "converged"
-        drift = float(np.mean(res.positions[:, 2] - (height / 2 + res.pattern_coords[:, 1])))
+        # axial drift since the band was put on (donned: settled while held at its height, then let
+        # go); the frictionless settle itself lifts the lower half of the band (8 mm on the mean)
+        drift = float(np.mean(res.positions[:, 2] - res.donned_positions[:, 2]))
         assert abs(drift) < 2e-3
     else:
         assert res.status == "sliding"

@@ -34,7 +34,9 @@ def test_objectivity_rotation_and_translation() -> None:
     # would raise the roundoff floor of the contact forces (and of this comparison) in proportion
     shift = np.array([0.05, -0.1, 0.2])
     moved = sf.geometry.RigidlyMovedBody(body, rot, shift)
-    res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14)
+    # the direction the band is held in while donning is part of the problem: it turns with it
+    res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14,
+                           vertical=rot @ np.array([0.0, 0.0, 1.0]))
     assert ref.converged and res.converged
     # Measured: 5e-8 relative. The issue asks 1e-9; Newton stops at the roundoff floor of the contact
     # forces (ε·k·A·|x|), and the wrinkled width direction (residual stiffness 1e-3 Y) amplifies that

@@ -96,3 +96,48 @@ def test_contact_tangent_matches_fd(body: sf.Body, friction: float) -> None:
     kfd = _fd_jacobian(lambda y: contact.evaluate(y.reshape(-1, 3), tangent=False).residual, x0, 1e-10)
     k = ev.tangent.toarray()
     assert np.max(np.abs(k - kfd)) < 1e-6 * np.max(np.abs(k))
+
+
+@pytest.mark.parametrize("body", BODIES)
+def test_frozen_limit_friction_tangent_and_potential(body: sf.Body) -> None:
+    """Friction with frozen Coulomb limits (the inner problem of each frictional load step).
+
+    Its tangent matches finite differences of the residual to 1e-6, and the friction force is the
+    gradient of the potential ``L²/(k_t A) Φ(r)`` up to the curvature term ``m (d·n) ŝᵀ∂n/∂x``
+    (the anchor offset ``d`` has a normal part on a curved body), which the test bounds node by node.
+    """
+    rng = np.random.default_rng(11)
+    n = 24
+    th = rng.uniform(0, 2 * np.pi, n)
+    z = rng.uniform(0.05, 0.25, n)
+    surf = body.query(np.c_[0.1 * np.cos(th), 0.1 * np.sin(th), z]).closest
+    nrm = body.query(surf).normal
+    x = surf - nrm * rng.uniform(1e-5, 4e-5, n)[:, None]
+    law = PenaltyContact(1e7, onset=1e-6)
+    contact = NodalContact(body, law, np.full(n, 1e-4), friction=0.4, tangential_stiffness=1e7)
+    anchors = x.copy()
+    anchors[:10] += rng.normal(scale=1e-7, size=(10, 3))  # stick
+    anchors[10:] += rng.normal(scale=1e-4, size=(n - 10, 3))  # slip
+    contact.anchor = anchors
+    contact.frozen_limit = 0.4 * contact.evaluate(x, tangent=False).normal_force
+    ev = contact.evaluate(x)
+    assert ev.stick.any() and (~ev.stick).any()
+    x0 = x.ravel()
+    kfd = _fd_jacobian(lambda y: contact.evaluate(y.reshape(-1, 3), tangent=False).residual, x0, 1e-10)
+    k = ev.tangent.toarray()
+    assert np.max(np.abs(k - kfd)) < 1e-6 * np.max(np.abs(k))
+    # energy gradient (central differences) against the residual
+    eps = 1e-10
+    grad = np.empty_like(x0)
+    for i in range(len(x0)):
+        e = np.zeros_like(x0)
+        e[i] = eps
+        grad[i] = (contact.evaluate((x0 + e).reshape(-1, 3), tangent=False).energy
+                   - contact.evaluate((x0 - e).reshape(-1, 3), tangent=False).energy) / (2 * eps)
+    # the friction force −m ŝ differs from the potential's gradient by m (d·n) ŝᵀ∂n/∂x: bounded by
+    # |f_t| |d·n| κ with κ ≤ 1/0.05 m⁻¹ the largest surface curvature of these bodies, plus the
+    # roundoff of central differences of the energy, ≈ ε |x| / eps ≈ 2e-7 of the largest force
+    err = np.linalg.norm((grad - ev.residual).reshape(-1, 3), axis=1)
+    dn = np.abs(np.einsum("ij,ij->i", x - anchors, ev.query.normal))
+    bound = np.linalg.norm(ev.friction_force, axis=1) * dn / 0.05 + 2e-7 * np.max(np.abs(ev.residual))
+    assert np.all(err <= bound)

@@ -1,0 +1,228 @@
+"""Smoothed contact geometry of a triangle mesh: crease-aware normals, Phong gap, Hessian.
+
+The formulas are those of :mod:`supportfem.geometry.trimesh` (see its docstring): the normal
+is the normalised barycentric interpolation ``m/|m|``, ``m = Σ b_i N_i``, of corner normals,
+the gap is measured to the Phong patch ``S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i`` and
+the Hessian of the signed distance is ``W (I + g W)⁻¹`` of the discrete shape operator ``W``.
+All per-point arrays are coordinate-major (3, n); lengths in metres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._closest import FacetHit
+
+__all__ = ["barycentric_gradients", "distance_hessian", "phong_foot", "smooth_query", "vertex_normals"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+Triple = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def smooth_query(
+    x: FloatArray,
+    hit: FacetHit,
+    arrays: Triple,
+    triangles: IntArray,
+    alpha: float,
+    iterations: int,
+    curvature: bool,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None, FloatArray]:
+    """Smoothed gap, normal, foot and Hessian at the flat closest points ``hit`` of ``x`` (3, n).
+
+    ``arrays`` are the coordinate-major vertices (3, n_vertices), corner normals
+    (3 corners, 3, m) and barycentric gradients (3, 3, m) [1/m]. Returns ``gap`` (n,) [m],
+    ``normal`` (n, 3), ``closest`` (n, 3) [m], ``hessian`` (n, 3, 3) [1/m] or ``None`` and the
+    barycentric coordinates (n, 3) of the foot.
+    """
+    vt, cnt, bgt = arrays
+    face = hit.face
+    tri = triangles[face]
+    v0, v1, v2 = (np.take(vt, tri[:, k], axis=1) for k in range(3))
+    n0, n1, n2 = (np.take(cnt[k], face, axis=1) for k in range(3))
+    g1, g2 = np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1)
+    b1 = np.ascontiguousarray(hit.barycentric[:, 1])
+    b2 = np.ascontiguousarray(hit.barycentric[:, 2])
+    gap, nrm, mlen, (b0, b1, b2) = phong_foot(x, (v0, v1, v2), (n0, n1, n2), (g1, g2), b1, b2, alpha, iterations)
+    bary = np.clip(np.stack([b0, b1, b2], axis=1), 0.0, None)
+    bary /= bary.sum(axis=1, keepdims=True)
+    closest = np.ascontiguousarray((x - gap * nrm).T)
+    hess = distance_hessian(nrm, mlen, (n0, n1, n2), (g1, g2), gap) if curvature else None
+    return gap, np.ascontiguousarray(nrm.T), closest, hess, bary
+
+
+def barycentric_gradients(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:
+    """(m, 3, 3) in-plane gradient of each barycentric coordinate of triangles ``abc`` [1/m]."""
+    ab, ac = b - a, c - a
+    aa = np.einsum("ij,ij->i", ab, ab)
+    bc = np.einsum("ij,ij->i", ab, ac)
+    cc = np.einsum("ij,ij->i", ac, ac)
+    det = (aa * cc - bc * bc)[:, None]
+    gv = (cc[:, None] * ab - bc[:, None] * ac) / det
+    gw = (aa[:, None] * ac - bc[:, None] * ab) / det
+    return np.stack([-gv - gw, gv, gw], axis=1)
+
+
+def phong_foot(
+    x: FloatArray,
+    corners: Triple,
+    normals: Triple,
+    grads: tuple[FloatArray, FloatArray],
+    b1: FloatArray,
+    b2: FloatArray,
+    alpha: float,
+    iterations: int,
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple]:
+    """Foot of each point on the Phong patch of its face, by fixed-point iteration.
+
+    Parameters
+    ----------
+    x
+        (3, n) query points [m].
+    corners, normals
+        (3, n) corner positions ``v_i`` [m] and corner normals ``N_i`` of each point's face.
+    grads
+        (3, n) in-plane gradients ``∇b_1``, ``∇b_2`` of the barycentric coordinates [1/m].
+    b1, b2
+        (n,) starting barycentric coordinates (the flat closest point).
+    alpha
+        Phong shape factor.
+    iterations
+        Foot updates (each moves the foot so that ``x − S`` lies along the smooth normal).
+
+    Returns
+    -------
+    gap, nrm, mlen, bary
+        (n,) gap [m], (3, n) unit normal, (n,) ``|m|`` and the barycentric coordinates
+        ``(b0, b1, b2)`` of the foot, each (n,).
+    """
+    v0, v1, v2 = corners
+    n0, n1, n2 = normals
+    g1, g2 = grads
+    b0 = 1.0 - b1 - b2
+    it = 0
+    while True:
+        p = b0 * v0
+        p += b1 * v1
+        p += b2 * v2
+        # Phong: S = p − α Σ b_i ((p − v_i)·N_i) N_i
+        c0 = alpha * b0 * _dot(p - v0, n0)
+        c1 = alpha * b1 * _dot(p - v1, n1)
+        c2 = alpha * b2 * _dot(p - v2, n2)
+        s = p - c0 * n0
+        s -= c1 * n1
+        s -= c2 * n2
+        m = b0 * n0
+        m += b1 * n1
+        m += b2 * n2
+        mlen = np.sqrt(_dot(m, m))
+        nrm = m / mlen
+        s -= x
+        s *= nrm
+        gap = -(s[0] + s[1] + s[2])  # (x − S)·n
+        if it == iterations:
+            return gap, nrm, mlen, (b0, b1, b2)
+        # move the foot so that x − S lies along the smooth normal (contracts like g·κ)
+        y = x - gap * nrm - v0
+        b1 = np.clip(_dot(g1, y), -0.5, 1.5)
+        b2 = np.clip(_dot(g2, y), -0.5, 1.5)
+        b0 = 1.0 - b1 - b2
+        it += 1
+
+
+def _dot(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Column-wise dot product of coordinate-major (3, n) arrays: (n,)."""
+    return np.asarray(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+
+
+def distance_hessian(
+    nrm: FloatArray,
+    mlen: FloatArray,
+    corner_normals: tuple[FloatArray, FloatArray, FloatArray],
+    grads: tuple[FloatArray, FloatArray],
+    gap: FloatArray,
+) -> FloatArray:
+    """(n, 3, 3) Hessian of the signed distance to the smoothed surface [1/m].
+
+    The discrete shape operator ``W = sym(P ∇n P)`` of the interpolated normal field
+    ``n = m/|m|``, ``m = Σ b_i N_i``, restricted to the tangent plane ``(t1, t2)``:
+    ``W_ab = Σ_i [(t_a·N_i)(∇b_i·t_b) + (t_b·N_i)(∇b_i·t_a)] / (2|m|)``; its principal
+    curvatures ``κ`` become ``κ / (1 + g κ)`` at the query point (denominator ≥ 0.05).
+    Inputs are coordinate-major (3, n); ``grads`` are ``∇b_1, ∇b_2`` (``∇b_0 = −∇b_1 − ∇b_2``).
+    """
+    use_x = np.abs(nrm[0]) < 0.9
+    ref = np.zeros_like(nrm)
+    ref[0] = use_x
+    ref[1] = ~use_x
+    t1 = np.cross(nrm, ref, axis=0)
+    t1 /= np.sqrt(_dot(t1, t1))
+    t2 = np.cross(nrm, t1, axis=0)
+    g1, g2 = grads
+    w11 = np.zeros(nrm.shape[1])
+    w12 = np.zeros(nrm.shape[1])
+    w22 = np.zeros(nrm.shape[1])
+    for ni, gi in zip(corner_normals, (-g1 - g2, g1, g2), strict=True):
+        a1, a2 = _dot(t1, ni), _dot(t2, ni)
+        c1, c2 = _dot(gi, t1), _dot(gi, t2)
+        w11 += a1 * c1
+        w22 += a2 * c2
+        w12 += 0.5 * (a1 * c2 + a2 * c1)
+    w11, w12, w22 = w11 / mlen, w12 / mlen, w22 / mlen
+    half = 0.5 * (w11 + w22)
+    rad = np.sqrt(0.25 * (w11 - w22) ** 2 + w12**2)
+    k1, k2 = half + rad, half - rad
+    ang = 0.5 * np.arctan2(2.0 * w12, w11 - w22)
+    c, s = np.cos(ang), np.sin(ang)
+    e1 = c * t1 + s * t2
+    e2 = c * t2 - s * t1
+    h1 = k1 / np.maximum(1.0 + gap * k1, 0.05)
+    h2 = k2 / np.maximum(1.0 + gap * k2, 0.05)
+    out = np.empty((3, 3, nrm.shape[1]))
+    for i in range(3):
+        a1, a2 = h1 * e1[i], h2 * e2[i]
+        for j in range(i, 3):
+            out[i, j] = a1 * e1[j] + a2 * e2[j]
+            out[j, i] = out[i, j]
+    return np.ascontiguousarray(np.transpose(out, (2, 0, 1)))
+
+
+def vertex_normals(
+    vertices: FloatArray, triangles: IntArray, face_normals: FloatArray, crease_angle: float
+) -> tuple[FloatArray, FloatArray]:
+    """Angle-weighted vertex normals (n_vertices, 3) and crease-aware corner normals (m, 3, 3)."""
+    v, t = vertices, triangles
+    m = len(t)
+    corner_v = t.ravel()
+    p = v[t]  # (m, 3, 3)
+    e1 = np.roll(p, -1, axis=1) - p
+    e2 = np.roll(p, 1, axis=1) - p
+    cosang = np.einsum("mij,mij->mi", e1, e2) / (np.linalg.norm(e1, axis=2) * np.linalg.norm(e2, axis=2))
+    angle = np.arccos(np.clip(cosang, -1.0, 1.0)).ravel()  # (3m,)
+    fn = np.repeat(face_normals, 3, axis=0)  # normal of each corner's face
+    nv = len(v)
+    vn: FloatArray = np.stack(
+        [np.bincount(corner_v, weights=angle * fn[:, k], minlength=nv).astype(float) for k in range(3)], axis=1
+    )
+    ln = np.linalg.norm(vn, axis=1)
+    vn = vn / np.where(ln > 0, ln, 1.0)[:, None]
+    # corner normals: average over the corners at the same vertex whose face is within the crease
+    order = np.argsort(corner_v, kind="stable")
+    cnt = np.bincount(corner_v, minlength=nv)
+    start = np.concatenate([[0], np.cumsum(cnt)])[corner_v[order]]
+    size = cnt[corner_v[order]]
+    rep = np.repeat(np.arange(3 * m), size)
+    off = np.arange(len(rep)) - np.repeat(np.cumsum(size) - size, size)
+    me = order[rep]
+    other = order[start[rep] + off]
+    cos_c = np.cos(np.radians(crease_angle))
+    ok = np.einsum("ij,ij->i", fn[me], fn[other]) >= cos_c - 1e-12
+    me, other = me[ok], other[ok]
+    w = angle[other]
+    cn: FloatArray = np.stack(
+        [np.bincount(me, weights=w * fn[other, k], minlength=3 * m).astype(float) for k in range(3)], axis=1
+    )
+    cn /= np.linalg.norm(cn, axis=1)[:, None]
+    return vn, cn.reshape(m, 3, 3)
