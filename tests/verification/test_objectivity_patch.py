@@ -1,8 +1,8 @@
 """Objectivity, the patch test and the uniaxial round trip of the finite-element membrane.
 
 * Objectivity: rotating and translating the whole problem (body and belt) is a symmetry of the
-  equations, so the nodal pressures must agree to the solver's accuracy (measured 5e-8 relative,
-  asserted 1e-6; see the test for why the issue's 1e-9 is not reached).
+  equations, so the nodal pressures must agree to the solver's accuracy (measured 4.8e-9 relative,
+  asserted 1e-8; see the test for why the issue's 1e-9 is not reached).
 * Patch test: a homogeneous deformation ``x = F X`` of an irregular P1 mesh is an exact solution of
   the discrete equations: the residual vanishes at every interior node (to roundoff).
 * Uniaxial round trip: a free strip pulled by end forces ``F = N(εᵢ) w`` stretches to exactly
@@ -38,11 +38,12 @@ def test_objectivity_rotation_and_translation() -> None:
     res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14,
                            vertical=rot @ np.array([0.0, 0.0, 1.0]))
     assert ref.converged and res.converged
-    # Measured: 5e-8 relative. The issue asks 1e-9; Newton stops at the roundoff floor of the contact
-    # forces (ε·k·A·|x|), and the wrinkled width direction (residual stiffness 1e-3 Y) amplifies that
-    # floor in the positions. The bound asserted is what the present solver reaches, not the target.
-    assert np.max(np.abs(res.pressure - ref.pressure)) < 1e-6 * np.max(ref.pressure)
-    assert np.max(np.abs((res.positions - shift) @ rot - ref.positions)) < 1e-6
+    # Measured: 4.8e-9 relative in pressure, 1.1e-9 m in position (5e-8 before the held donning).
+    # The issue asks 1e-9; Newton stops at the roundoff floor of the contact forces (ε·k·A·|x|),
+    # and the wrinkled width direction (residual stiffness 1e-3 Y) amplifies that floor in the
+    # positions. The bound asserted is what the present solver reaches, not the target.
+    assert np.max(np.abs(res.pressure - ref.pressure)) < 1e-8 * np.max(ref.pressure)
+    assert np.max(np.abs((res.positions - shift) @ rot - ref.positions)) < 1e-8
 
 
 def _irregular_strip() -> PatternMesh:

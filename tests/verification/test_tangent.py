@@ -71,16 +71,21 @@ BODIES = [
 ]
 
 
+def _penetrating_nodes(body: sf.Body, rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``n`` random surface points, their normals, and nodes 10–40 µm inside the body (in contact)."""
+    th = rng.uniform(0, 2 * np.pi, n)
+    z = rng.uniform(0.05, 0.25, n)
+    surf = body.query(np.c_[0.1 * np.cos(th), 0.1 * np.sin(th), z]).closest
+    nrm = body.query(surf).normal
+    return surf, nrm, surf - nrm * rng.uniform(1e-5, 4e-5, n)[:, None]
+
+
 @pytest.mark.parametrize("body", BODIES)
 @pytest.mark.parametrize("friction", [0.0, 0.4])
 def test_contact_tangent_matches_fd(body: sf.Body, friction: float) -> None:
     rng = np.random.default_rng(7)
     n = 24
-    th = rng.uniform(0, 2 * np.pi, n)
-    z = rng.uniform(0.05, 0.25, n)
-    surf = body.query(np.c_[0.1 * np.cos(th), 0.1 * np.sin(th), z]).closest
-    nrm = body.query(surf).normal
-    x = surf - nrm * rng.uniform(1e-5, 4e-5, n)[:, None]  # penetrating: in contact
+    surf, nrm, x = _penetrating_nodes(body, rng, n)
     x[:4] = surf[:4] + nrm[:4] * 1e-4  # separated
     x[4:6] = surf[4:6] - nrm[4:6] * 1e-7  # inside the smooth onset zone
     law = PenaltyContact(1e7, onset=1e-6)
@@ -108,11 +113,7 @@ def test_frozen_limit_friction_tangent_and_potential(body: sf.Body) -> None:
     """
     rng = np.random.default_rng(11)
     n = 24
-    th = rng.uniform(0, 2 * np.pi, n)
-    z = rng.uniform(0.05, 0.25, n)
-    surf = body.query(np.c_[0.1 * np.cos(th), 0.1 * np.sin(th), z]).closest
-    nrm = body.query(surf).normal
-    x = surf - nrm * rng.uniform(1e-5, 4e-5, n)[:, None]
+    _, _, x = _penetrating_nodes(body, rng, n)
     law = PenaltyContact(1e7, onset=1e-6)
     contact = NodalContact(body, law, np.full(n, 1e-4), friction=0.4, tangential_stiffness=1e7)
     anchors = x.copy()
