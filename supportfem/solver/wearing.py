@@ -43,7 +43,7 @@ from ..materials.contact_law import NormalContactLaw, PenaltyContact
 from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
 from .kernel import MembraneKernel
-from .linsolve import get_linear_solver
+from .linsolve import LinearSolver, get_linear_solver
 from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 from .placement import place_on_body
 from .result import WearingResult
@@ -179,7 +179,7 @@ def midline_nodes(points: FloatArray, triangles: NDArray[np.int64]) -> NDArray[n
 
 
 def _newton_or_proximal(
-    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: Any,
+    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str],
 ) -> NewtonOutcome:
     out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
@@ -191,7 +191,7 @@ def _newton_or_proximal(
 
 
 def _coulomb_fixed_point(
-    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: Any,
+    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
 ) -> NewtonOutcome:
     """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
