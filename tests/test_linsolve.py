@@ -13,6 +13,7 @@ from supportfem.solver.linsolve import (
     PardisoSolver,
     SuperLUSolver,
     get_linear_solver,
+    nested_dissection_ordering,
     pardiso_available,
 )
 
@@ -168,3 +169,117 @@ def test_pardiso_matrix_types() -> None:
         assert _rel_residual(a, x, b) < 1e-12
     with pytest.raises(InvalidInputError, match="matrix_type"):
         PardisoSolver(matrix_type=13)
+
+
+def _ring_strip(width: int, length: int) -> sp.csr_matrix:
+    """SPD 3×3-block matrix on a triangulated strip closed into a ring (the pattern of a belt's tangent)."""
+    node = np.arange(width * length).reshape(length, width)
+    right = np.roll(node, -1, axis=0)  # periodic along the ring
+    edges = np.concatenate(
+        [
+            np.stack([node[:, :-1].ravel(), node[:, 1:].ravel()], axis=1),  # across
+            np.stack([node.ravel(), right.ravel()], axis=1),  # along
+            np.stack([node[:, :-1].ravel(), right[:, 1:].ravel()], axis=1),  # diagonals
+        ]
+    )
+    n = width * length
+    adj = sp.csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    adj = adj + adj.T
+    lap = sp.diags(np.asarray(adj.sum(axis=1)).ravel()) - adj + 0.01 * sp.identity(n)
+    blk = np.array([[2.0, 0.3, 0.1], [0.3, 1.5, 0.2], [0.1, 0.2, 1.0]])
+    return sp.csr_matrix(sp.kron(lap, blk))
+
+
+@pytest.mark.parametrize(
+    "a",
+    [
+        _block_spd(60, seed=5),
+        _laplacian_2d(13),
+        _ring_strip(6, 40),
+        sp.csr_matrix(sp.block_diag([_laplacian_2d(5), sp.identity(4), _laplacian_2d(6)])),
+        sp.identity(1, format="csr"),
+        sp.csr_matrix((0, 0)),
+    ],
+    ids=["blocks", "laplacian", "ring", "disconnected", "one", "empty"],
+)
+def test_nested_dissection_is_a_permutation(a: sp.csr_matrix) -> None:
+    p = nested_dissection_ordering(a)
+    assert p.dtype == np.int64
+    assert np.array_equal(np.sort(p), np.arange(a.shape[0]))
+
+
+def test_nested_dissection_keeps_node_blocks_together() -> None:
+    p = nested_dissection_ordering(_ring_strip(5, 30))
+    blocks = p.reshape(-1, 3)
+    assert np.all(blocks[:, 0] % 3 == 0)
+    assert np.array_equal(blocks - blocks[:, :1], np.tile(np.arange(3), (len(blocks), 1)))
+
+
+def test_nested_dissection_on_random_graphs() -> None:
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        n = int(rng.integers(1, 120))
+        m = sp.random(n, n, density=float(rng.uniform(0.0, 0.08)), random_state=int(rng.integers(1 << 30)))
+        a = sp.csr_matrix(m + m.T + sp.identity(n))
+        assert np.array_equal(np.sort(nested_dissection_ordering(a)), np.arange(n))
+
+
+@pytest.mark.parametrize(
+    "a", [_block_spd(200, seed=1), _ring_strip(8, 60), _laplacian_2d(25)], ids=["blocks", "ring", "laplacian"]
+)
+def test_nd_solve_equals_mmd_solve(a: sp.csr_matrix) -> None:
+    b = np.cos(np.arange(a.shape[0]))
+    x_mmd = SuperLUSolver(ordering="mmd")(a, b)
+    x_nd = SuperLUSolver(ordering="nd")(a, b)
+    assert np.linalg.norm(x_nd - x_mmd) / np.linalg.norm(x_mmd) < 1e-10
+    assert _rel_residual(a, x_nd, b) < 1e-12
+
+
+def test_nd_fill_on_a_ring_strip_is_not_worse_than_mmd() -> None:
+    a = _ring_strip(12, 160).tocsc()
+    fill = {}
+    for name in ("mmd", "nd"):
+        if name == "mmd":
+            lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        else:
+            p = nested_dissection_ordering(a.tocsr())
+            lu = spla.splu(a[p][:, p].tocsc(), permc_spec="NATURAL", options={"SymmetricMode": True})
+        fill[name] = lu.L.nnz + lu.U.nnz
+    assert fill["nd"] <= 1.05 * fill["mmd"]
+
+
+def test_nd_solver_reuses_pattern_and_fails_on_singular() -> None:
+    base = _ring_strip(6, 50)
+    solve = SuperLUSolver(ordering="nd")
+    rng = np.random.default_rng(7)
+    for it in range(3):
+        a = sp.csr_matrix(base * (1.0 + 0.2 * it) + (10.0 ** (-it)) * sp.identity(base.shape[0]))
+        b = rng.standard_normal(a.shape[0])
+        x = solve(a, b)
+        ref = spla.spsolve(a.tocsc(), b)
+        assert np.linalg.norm(x - ref) / np.linalg.norm(ref) < 1e-10
+    assert solve.orderings == 1 and solve.factorizations == 3
+    other = _laplacian_2d(20)
+    ones = np.ones(other.shape[0])
+    assert _rel_residual(other, solve(other, ones), ones) < 1e-12
+    assert solve.orderings == 2
+    a, b = _singular()
+    with pytest.raises(LinearSolveError):
+        solve(a, b)
+    with pytest.raises(InvalidInputError, match="ordering"):
+        SuperLUSolver(ordering="amd")
+
+
+def test_auto_ordering_takes_nested_dissection_for_large_systems(monkeypatch: pytest.MonkeyPatch) -> None:
+    import supportfem.solver.linsolve as linsolve
+
+    a = _ring_strip(8, 60)
+    b = np.cos(np.arange(a.shape[0]))
+    small = SuperLUSolver()
+    small(a, b)
+    assert small.ordering == "auto" and not np.array_equal(small._perm, nested_dissection_ordering(a))
+    monkeypatch.setattr(linsolve, "ND_MIN_DOFS", a.shape[0])
+    large = SuperLUSolver()
+    x = large(a, b)
+    assert np.array_equal(large._perm, nested_dissection_ordering(a))
+    assert _rel_residual(a, x, b) < 1e-12

@@ -1,9 +1,10 @@
 """The belt worn on the 30-week pregnant torso (the main job's solves, on the ``--quick`` setting).
 
 * mirror symmetry: the torso and the belt are mirror-symmetric about ``x = 0``, and so is the worn
-  pressure field — measured 2.9e-5 relative (the issue asks 1e-6: the settled donning state is
-  solved to ``intermediate_rtol`` = 1e-5 of the force scale, the frictionless settle on the sharp
-  tension-field law stalls at ~3e-6 when asked for more, and friction then holds that imbalance);
+  pressure field — measured 8.4e-10 relative, 1.1e-10 m in the positions (the issue asks 1e-6;
+  2.9e-5 in 0.2.0, when the Phong foot of the smoothed torso was two fixed-point updates — its
+  normal jumped across the front midline for points inside the tissue and the donning settle
+  stalled at 2e-6 of the force scale — and the settle was solved only to ``intermediate_rtol``);
 * consistency: the support force from pressures × areas equals the lift of the summed nodal
   normal forces over Ω_s; raising the pre-stretch raises the support force and the peak pressure;
   zero pre-stretch gives zero pressure (on a body of constant girth);
@@ -57,7 +58,9 @@ def test_worn_pressure_is_mirror_symmetric(torso: sf.PregnantTorso,
     dist, partner = cKDTree(uv).query(mirror)
     assert dist.max() < 1e-12
     p = res.pressure
-    assert np.max(np.abs(p - p[partner])) < 1e-4 * p.max()
+    assert np.max(np.abs(p - p[partner])) < 1e-6 * p.max()
+    x = res.positions
+    assert np.max(np.abs(x * [-1, 1, 1] - x[partner])) < 1e-6 * np.ptp(x[:, 2])
     assert np.max(np.abs(res.positions - res.positions[partner] * [-1, 1, 1])) < 1e-4  # [m]
 
 

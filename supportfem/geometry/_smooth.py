@@ -2,8 +2,10 @@
 
 The formulas are those of :mod:`supportfem.geometry.trimesh` (see its docstring): the normal
 is the normalised barycentric interpolation ``m/|m|``, ``m = Σ b_i N_i``, of corner normals,
-the gap is measured to the Phong patch ``S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i`` and
-the Hessian of the signed distance is ``W (I + g W)⁻¹`` of the discrete shape operator ``W``.
+the gap is measured to the Phong patch ``S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i`` along
+the smooth normal (the foot solves ``x = S(b) + g n(b)`` exactly) and the Hessian is the
+symmetrised ``∂n/∂x`` of the normal carried by that foot (the shape-operator estimate
+``W (I + g W)⁻¹`` of :func:`distance_hessian` only where the foot's Jacobian is singular).
 All per-point arrays are coordinate-major (3, n); lengths in metres.
 """
 
@@ -46,11 +48,22 @@ def smooth_query(
     g1, g2 = np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1)
     b1 = np.ascontiguousarray(hit.barycentric[:, 1])
     b2 = np.ascontiguousarray(hit.barycentric[:, 2])
-    gap, nrm, mlen, (b0, b1, b2) = phong_foot(x, (v0, v1, v2), (n0, n1, n2), (g1, g2), b1, b2, alpha, iterations)
+    gap, nrm, mlen, (b0, b1, b2), dndx = phong_foot(
+        x, (v0, v1, v2), (n0, n1, n2), (g1, g2), b1, b2, alpha, iterations
+    )
     bary = np.clip(np.stack([b0, b1, b2], axis=1), 0.0, None)
     bary /= bary.sum(axis=1, keepdims=True)
     closest = np.ascontiguousarray((x - gap * nrm).T)
-    hess = distance_hessian(nrm, mlen, (n0, n1, n2), (g1, g2), gap) if curvature else None
+    hess = None
+    if curvature:
+        # ∂n/∂x of the normal carried by the exact foot, symmetrised (the interpolated normal field
+        # is not a gradient); the shape-operator estimate W (I + g W)⁻¹ only near focal points
+        hess = 0.5 * (dndx + np.transpose(dndx, (0, 2, 1)))
+        bad = ~np.all(np.isfinite(hess), axis=(1, 2))
+        if np.any(bad):
+            sel = np.flatnonzero(bad)
+            hess[sel] = distance_hessian(nrm[:, sel], mlen[sel], (n0[:, sel], n1[:, sel], n2[:, sel]),
+                                         (g1[:, sel], g2[:, sel]), gap[sel])
     return gap, np.ascontiguousarray(nrm.T), closest, hess, bary
 
 
@@ -75,8 +88,19 @@ def phong_foot(
     b2: FloatArray,
     alpha: float,
     iterations: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, Triple]:
-    """Foot of each point on the Phong patch of its face, by fixed-point iteration.
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray]:
+    """Foot of each point on the Phong patch of its face: ``x = S(b) + g n(b)`` solved by Newton.
+
+    The foot is the point of the patch whose smooth normal line passes through ``x``: the three
+    equations ``F(b1, b2, g) = S(b) + g n(b) − x = 0`` (``b0 = 1 − b1 − b2``) are solved by
+    Newton's method with the exact 3×3 Jacobian ``[∂S/∂b1 + g ∂n/∂b1, ∂S/∂b2 + g ∂n/∂b2, n]``,
+    started from the flat closest point, until ``|F|`` reaches round-off. (Two fixed-point updates,
+    as before 0.3, left the foot of a point *inside* the body near a convex edge — soft-tissue
+    contact indents by millimetres — up to 4·10⁻⁴ of the edge length off, on the side of whichever
+    face the flat search returned: the normal jumped across the edge, e.g. by 5.5·10⁻⁵ in ``n_x``
+    across the torso's front midline, and Newton stalled there at 2·10⁻⁶ of the force scale. With
+    the exact foot, both faces of an edge give the same foot on it.) Feet are kept within
+    ``b ∈ [−0.5, 1.5]`` (the patch extrapolated past its face by half a face at most).
 
     Parameters
     ----------
@@ -91,46 +115,76 @@ def phong_foot(
     alpha
         Phong shape factor.
     iterations
-        Foot updates (each moves the foot so that ``x − S`` lies along the smooth normal).
+        Largest number of Newton updates (3 suffice from the flat foot: the start is within
+        ``|g| κ`` of the answer and the rate is quadratic).
 
     Returns
     -------
-    gap, nrm, mlen, bary
-        (n,) gap [m], (3, n) unit normal, (n,) ``|m|`` and the barycentric coordinates
-        ``(b0, b1, b2)`` of the foot, each (n,).
+    gap, nrm, mlen, bary, dndx
+        (n,) gap [m], (3, n) unit normal, (n,) ``|m|``, the barycentric coordinates
+        ``(b0, b1, b2)`` of the foot, each (n,), and (n, 3, 3) ``∂n/∂x`` [1/m] of the normal
+        carried by the foot, ``Σ_k ∂n/∂b_k ⊗ ∂b_k/∂x`` with ``∂(b1, b2, g)/∂x = J⁻¹`` (implicit
+        function theorem on ``F = 0``; NaN where ``J`` is singular — a focal point).
     """
     v0, v1, v2 = corners
     n0, n1, n2 = normals
-    g1, g2 = grads
-    b0 = 1.0 - b1 - b2
-    it = 0
-    while True:
-        p = b0 * v0
-        p += b1 * v1
-        p += b2 * v2
-        # Phong: S = p − α Σ b_i ((p − v_i)·N_i) N_i
-        c0 = alpha * b0 * _dot(p - v0, n0)
-        c1 = alpha * b1 * _dot(p - v1, n1)
-        c2 = alpha * b2 * _dot(p - v2, n2)
-        s = p - c0 * n0
-        s -= c1 * n1
-        s -= c2 * n2
-        m = b0 * n0
-        m += b1 * n1
-        m += b2 * n2
+    e1, e2 = v1 - v0, v2 - v0
+    dn1, dn2 = n1 - n0, n2 - n0
+    size = np.sqrt(np.maximum(_dot(e1, e1), _dot(e2, e2)))
+    b1 = np.array(b1, dtype=float)
+    b2 = np.array(b2, dtype=float)
+    gap = np.zeros(len(b1))
+    active = np.ones(len(b1), dtype=bool)
+    def jacobian(b0: FloatArray, b1: FloatArray, b2: FloatArray, c: Triple, nrm: FloatArray, mlen: FloatArray,
+                 gap: FloatArray) -> tuple[FloatArray, list[FloatArray]]:
+        """(n, 3, 3) ``J = [∂S/∂b1 + g ∂n/∂b1, ∂S/∂b2 + g ∂n/∂b2, n]`` and the two ``∂n/∂b_k`` (3, n)."""
+        c0, c1, c2 = c
+        cols, dns = [], []
+        for ek, ck, nk, dm in ((e1, c1, n1, dn1), (e2, c2, n2, dn2)):
+            # ∂S/∂b_k = e_k − α Σ_i [(δ_ik − δ_i0) c_i + b_i (e_k·N_i)] N_i
+            d = ek - alpha * (ck * nk - c0 * n0 + b0 * _dot(ek, n0) * n0 + b1 * _dot(ek, n1) * n1
+                              + b2 * _dot(ek, n2) * n2)
+            dnk = (dm - _dot(dm, nrm) * nrm) / mlen
+            cols.append(d + gap * dnk)
+            dns.append(dnk)
+        jac = np.stack([cols[0], cols[1], nrm], axis=-1)  # (3, n, 3): row i, point, column j
+        return np.ascontiguousarray(np.transpose(jac, (1, 0, 2))), dns
+
+    for it in range(iterations + 1):
+        b0 = 1.0 - b1 - b2
+        p = b0 * v0 + b1 * v1 + b2 * v2
+        # Phong: S = p − α Σ b_i c_i N_i,  c_i = (p − v_i)·N_i
+        c0, c1, c2 = _dot(p - v0, n0), _dot(p - v1, n1), _dot(p - v2, n2)
+        s = p - alpha * (b0 * c0 * n0 + b1 * c1 * n1 + b2 * c2 * n2)
+        m = b0 * n0 + b1 * n1 + b2 * n2
         mlen = np.sqrt(_dot(m, m))
         nrm = m / mlen
-        s -= x
-        s *= nrm
-        gap = -(s[0] + s[1] + s[2])  # (x − S)·n
+        if it == 0:
+            gap = _dot(x - s, nrm)
+        f = s + gap * nrm - x
         if it == iterations:
-            return gap, nrm, mlen, (b0, b1, b2)
-        # move the foot so that x − S lies along the smooth normal (contracts like g·κ)
-        y = x - gap * nrm - v0
-        b1 = np.clip(_dot(g1, y), -0.5, 1.5)
-        b2 = np.clip(_dot(g2, y), -0.5, 1.5)
-        b0 = 1.0 - b1 - b2
-        it += 1
+            break
+        active &= np.sqrt(_dot(f, f)) > 1e-14 * size
+        if not np.any(active):
+            break
+        jac, _ = jacobian(b0, b1, b2, (c0, c1, c2), nrm, mlen, gap)
+        step = np.linalg.solve(jac[active], -f.T[active][:, :, None])[:, :, 0]
+        b1[active] = np.clip(b1[active] + step[:, 0], -0.5, 1.5)
+        b2[active] = np.clip(b2[active] + step[:, 1], -0.5, 1.5)
+        gap[active] += step[:, 2]
+    b0 = 1.0 - b1 - b2
+    jac, dns = jacobian(b0, b1, b2, (c0, c1, c2), nrm, mlen, gap)
+    det = np.linalg.det(jac)
+    scale3 = np.abs(np.linalg.det(np.stack([e1, e2, nrm], axis=-1).transpose(1, 0, 2)))
+    regular = np.abs(det) > 1e-3 * scale3
+    dndx = np.full((len(b1), 3, 3), np.nan)
+    if np.any(regular):
+        jinv = np.linalg.inv(jac[regular])  # rows: ∂b1/∂x, ∂b2/∂x, ∂g/∂x
+        dndx[regular] = (dns[0].T[regular][:, :, None] * jinv[:, 0, None, :]
+                         + dns[1].T[regular][:, :, None] * jinv[:, 1, None, :])
+    # the gap of the final foot along its normal (= the Newton gap to round-off where converged)
+    gap = _dot(x - s, nrm)
+    return gap, nrm, mlen, (b0, b1, b2), dndx
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:

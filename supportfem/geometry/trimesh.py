@@ -286,7 +286,7 @@ class TriangulatedBody:
             barycentric=bary,
         )
 
-    _phong_iterations = 2
+    _phong_iterations = 6
 
     def _coordinate_major(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Vertices (3, n_vertices), corner normals (3 corners, 3, m), barycentric gradients (3, 3, m)."""

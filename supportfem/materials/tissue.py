@@ -37,6 +37,7 @@ With these values a belt pressing 1 kPa (7.5 mmHg) sinks ≈ 1.1 mm into an 11 m
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -75,6 +76,13 @@ class SoftTissueContact:
     onset_strain: float = 0.02
     cap_strain: float = 1.0
     default_thickness: float = 0.011
+
+    #: no contact continuation: the layer is soft compared with the membrane (its stiffness
+    #: ~1e6 Pa/m against the penalty's ~1e9), so the first wrap converges at full stiffness.
+    #: Measured on the 30-week torso (quick setting, uniform belt, held donning): the held settle
+    #: took 13 Newton iterations at once against 28 + 13 + 83 through 1e-2 → 1e-1 → 1, whose last
+    #: jump failed plain Newton and needed the proximal fallback (solve 12 s instead of 27 s).
+    continuation: ClassVar[tuple[float, ...]] = (1.0,)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "modulus", check_positive(self.modulus, "modulus"))

@@ -11,6 +11,13 @@ matrices of one wrap share one pattern (the membrane's 3×3 node blocks plus the
 ``K + c M`` is symmetric) with the ``MMD_AT_PLUS_A`` ordering of ``A + Aᵀ``, computed at the first
 factorisation of a pattern and reused afterwards (``permc_spec="NATURAL"`` on the pre-permuted
 matrix, whose CSC data is gathered from ``A.data`` through a precomputed index map).
+From :data:`ND_MIN_DOFS` unknowns on (``ordering="auto"``) it orders instead by
+:func:`~supportfem.solver.ordering.nested_dissection_ordering` (computed
+from the graph of ``A`` alone, on the 3-dof node graph): measured on recorded wrap matrices
+(belt rings, 36 × 280 nodes at 20k triangles) the numeric factorisation is as fast as with MMD at
+5k triangles (fill 0.92M vs 0.90M), 1.15× faster at 20k (fill 4.70M vs 4.81M, 0.35 s vs 0.40 s)
+and 1.47× faster at 80k (fill 23.4M vs 27.0M, 1.64 s vs 2.41 s) for an ordering cost of
+26 / 86 / 350 ms (MMD: ~5 / 50 / 340 ms inside the first factorisation).
 ``"pardiso"``: MKL PARDISO through the optional ``pypardiso`` package (``pip install
 supportfem[fast]``) as a real symmetric indefinite matrix (``mtype = -2``, upper triangle,
 Bunch–Kaufman pivoting with pivot perturbation and iterative refinement), the symbolic analysis
@@ -45,6 +52,7 @@ from numpy.typing import NDArray
 
 from .._validation import check_choice, check_real, fail
 from ..errors import MissingDependencyError
+from .ordering import nested_dissection_ordering
 
 __all__ = [
     "LINEAR_SOLVERS",
@@ -52,6 +60,7 @@ __all__ = [
     "PardisoSolver",
     "SuperLUSolver",
     "get_linear_solver",
+    "nested_dissection_ordering",
     "pardiso_available",
 ]
 
@@ -60,6 +69,13 @@ IntArray = NDArray[np.int64]
 LinearSolver = Callable[[sp.csr_matrix, FloatArray], FloatArray]
 
 LINEAR_SOLVERS = ("auto", "superlu", "pardiso", "pyamg")
+
+#: fill-reducing orderings of :class:`SuperLUSolver`
+ORDERINGS = ("auto", "mmd", "nd")
+
+#: ``ordering="auto"`` takes the nested dissection from this many unknowns on (measured on the
+#: wrap matrices: 0.94–0.98× MMD's speed at 8k dofs, 1.14× at 31k, 1.47× at 123k)
+ND_MIN_DOFS = 20_000
 
 #: relative residual ``|A x − b| / |b|`` above which a solve is reported as failed
 RESIDUAL_TOLERANCE = 1e-8
@@ -126,18 +142,26 @@ class SuperLUSolver:
         SuperLU's threshold for preferring the diagonal pivot (``0.01``: the diagonal unless it
         is 100× smaller than the column's largest entry — no pivoting on the positive definite
         Newton matrices, partial pivoting where the shifted tangent is indefinite).
+    ordering
+        The fill-reducing ordering: ``"mmd"`` (SuperLU's ``MMD_AT_PLUS_A``), ``"nd"``
+        (:func:`~supportfem.solver.ordering.nested_dissection_ordering` of the node graph;
+        measured 1.0× / 1.15× / 1.47× faster factorisations at 5k / 20k / 80k triangles, see the
+        module docstring) or ``"auto"`` (default: ND from :data:`ND_MIN_DOFS` unknowns on).
 
     Notes
     -----
-    The first factorisation of a pattern runs SuperLU's ``MMD_AT_PLUS_A`` ordering; its column
-    permutation (post-ordered by SuperLU) ``p`` is kept with an index map from ``A.data`` to the
-    CSC data of ``A[p][:, p]``; later matrices with the same pattern are gathered through the map
-    and factorised with ``permc_spec="NATURAL"`` (same fill, no ordering cost, no CSR→CSC
-    conversion). Call signature: ``solver(A, b) -> x``.
+    The first factorisation of a pattern computes the ordering — SuperLU's ``MMD_AT_PLUS_A``
+    inside the factorisation, or the nested dissection before it; the column permutation
+    (post-ordered by SuperLU) ``p`` is kept with an index map from ``A.data`` to the CSC data of
+    ``A[p][:, p]``; later matrices with the same pattern are gathered through the map and
+    factorised with ``permc_spec="NATURAL"`` (same fill, no ordering cost, no CSR→CSC
+    conversion). The counters ``factorizations`` and ``orderings`` count the calls and the
+    orderings computed. Call signature: ``solver(A, b) -> x``.
     """
 
-    def __init__(self, *, diag_pivot_thresh: float = 0.01) -> None:
+    def __init__(self, *, diag_pivot_thresh: float = 0.01, ordering: str = "auto") -> None:
         self.diag_pivot_thresh = check_real(diag_pivot_thresh, "diag_pivot_thresh", low=0.0, high=1.0)
+        self.ordering = check_choice(ordering, "ordering", ORDERINGS)
         self._pattern = _PatternCache()
         self._perm: IntArray | None = None  # new → old dof
         self._gather: IntArray | None = None  # CSC data of A[p][:, p] = A.data[gather]
@@ -158,11 +182,21 @@ class SuperLUSolver:
             raise LinearSolveError(str(exc)) from exc
 
     def _analyse(self, a: sp.csr_matrix) -> Any:
-        """Order and factorise ``a`` (a new pattern); keep the permutation and the gather map."""
-        lu = self._factor(a.tocsc(), "MMD_AT_PLUS_A")
+        """Order ``a`` (a new pattern); keep the permutation and the gather map.
+
+        Returns the factorisation when the ordering came with one (MMD), else ``None``.
+        """
+        lu: Any = None
+        ordering = self.ordering
+        if ordering == "auto":
+            ordering = "nd" if a.shape[0] >= ND_MIN_DOFS else "mmd"
+        if ordering == "mmd":
+            lu = self._factor(a.tocsc(), "MMD_AT_PLUS_A")
+            # SuperLU's Pc moves column j to position perm_c[j]: the reordered matrix is A[p][:, p]
+            p = np.argsort(np.asarray(lu.perm_c)).astype(np.int64)
+        else:
+            p = nested_dissection_ordering(a)
         self.orderings += 1
-        # SuperLU's Pc moves column j to position perm_c[j]: the reordered matrix is A[p][:, p]
-        p = np.argsort(np.asarray(lu.perm_c)).astype(np.int64)
         template = sp.csr_matrix(
             (np.arange(a.nnz, dtype=float), a.indices, a.indptr), shape=a.shape
         )
@@ -182,8 +216,9 @@ class SuperLUSolver:
         self.factorizations += 1
         if not self._pattern.same(a):
             lu = self._analyse(a)
-            x = np.asarray(lu.solve(b))
-            return _check_solution(a, b, x)
+            if lu is not None:
+                x = np.asarray(lu.solve(b))
+                return _check_solution(a, b, x)
         assert self._perm is not None and self._gather is not None
         ap = sp.csc_matrix((a.data[self._gather], self._csc_indices, self._csc_indptr), shape=a.shape)
         lu = self._factor(ap, "NATURAL")

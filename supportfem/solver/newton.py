@@ -63,6 +63,12 @@ class NewtonOptions:
         If > 0, give up ("stagnation") when the residual has not reached a new minimum for this
         many iterations (0 = off: measured on the capstan strap, handing over to the proximal
         continuation early costs more iterations than it saves).
+    predictor
+        Whether the first iteration uses the problem's *predictor* tangent (``first=True``). Right
+        for a load step that starts from a slack or unloaded state; wrong for a step that only
+        tightens or slightly changes an equilibrium, whose relaxed elements are already where they
+        belong (the taut predictor then flips them all taut and Newton spends iterations finding
+        the wrinkled set again: ellipse wrap at 20k triangles, final step 8 → 3 iterations).
     """
 
     rtol: float = 1e-10
@@ -72,6 +78,7 @@ class NewtonOptions:
     max_shift: float = 1e4
     backtracks: int = 8
     stall_iterations: int = 0
+    predictor: bool = True
 
 
 @dataclass
@@ -103,8 +110,8 @@ def newton(
     x = np.array(x0, dtype=float)
     history: list[float] = []
     shift = options.initial_shift
-    first = True
-    energy, r, k, scale = problem.evaluate(x, tangent=True, first=True)
+    first = options.predictor
+    energy, r, k, scale = problem.evaluate(x, tangent=True, first=first)
     size = float(np.max(np.abs(x), initial=0.0))
     best = np.inf
     best_it = 0

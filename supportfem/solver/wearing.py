@@ -41,6 +41,7 @@ from ..geometry.bodies import Body
 from ..geometry.pattern import Band, PatternMesh
 from ..materials.contact_law import NormalContactLaw, PenaltyContact
 from ..materials.fabric import Fabric
+from .anderson import AndersonAcceleration
 from .contact import ContactEvaluation, NodalContact
 from .kernel import MembraneKernel
 from .linsolve import LinearSolver, get_linear_solver
@@ -193,6 +194,7 @@ def _newton_or_proximal(
 def _coulomb_fixed_point(
     problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
+    anderson: int = 4,
 ) -> NewtonOutcome:
     """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
 
@@ -216,12 +218,15 @@ def _coulomb_fixed_point(
     iterations, history = 0, []
     out = NewtonOutcome(x, False, 0, [], "no iteration")
     change = 1.0
+    mixer = AndersonAcceleration(depth=anderson)
     try:
         for _ in range(max_outer):
             # inexact inner solves while the limits still move; the last one to the full tolerance
             lmax = float(np.max(contact.frozen_limit))
             inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
             eopts = replace(opts, line_search="energy", rtol=inner)
+            if iterations > 0:  # re-solves from an equilibrium with updated limits
+                eopts = replace(eopts, predictor=False)
             out = _newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
             iterations += out.iterations
             history.extend(out.history)
@@ -233,7 +238,8 @@ def _coulomb_fixed_point(
             _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
             new = mu * problem.last.normal_force
             change = float(np.max(np.abs(new - contact.frozen_limit))) / max(float(np.max(new)), 1e-300)
-            contact.frozen_limit = new
+            # the last solve (change ≤ tol) takes the limits of its own start, not an extrapolation
+            contact.frozen_limit = mixer.step(contact.frozen_limit, new) if change > tol else new
         else:
             out = NewtonOutcome(x, False, 0, [], "Coulomb fixed point did not converge")
     finally:
@@ -278,7 +284,7 @@ def solve_wearing(
     ends: Sequence[EndCondition] | None = None,
     initial_positions: ArrayLike | None = None,
     initial_state: WearingResult | None = None,
-    continuation: Sequence[float] = (1e-2, 1e-1, 1.0),
+    continuation: Sequence[float] | None = None,
     donning: str = "held",
     vertical: ArrayLike = (0.0, 0.0, 1.0),
     load_steps: int = 4,
@@ -327,7 +333,9 @@ def solve_wearing(
         end loads are the start, the loads are ramped from its loads to ``ends`` and no contact
         continuation is done (a loading path, e.g. hang equal weights, then increase one).
     continuation
-        Factors the contact law is scaled by in the first load steps (last must be 1).
+        Factors the contact law is scaled by in the first load steps (last must be 1); default:
+        the law's own ``continuation`` if it has one (the penalty: ``(1e-2, 1e-1, 1)``; the soft
+        tissue needs none: ``(1,)``), else ``(1e-2, 1e-1, 1)``.
     donning
         How a closed band is put on. ``"held"`` (default): the wearer holds the band at its
         placement height while it settles around the body — the middle node of every pattern
@@ -387,6 +395,9 @@ def solve_wearing(
     max_iterations = check_int(max_iterations, "max_iterations", low=1)
     rtol = check_real(rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
     coulomb_rtol = check_real(coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
+    if continuation is None:
+        law_for_defaults = PenaltyContact if contact is None else contact
+        continuation = tuple(getattr(law_for_defaults, "continuation", (1e-2, 1e-1, 1.0)))
     cont = [check_positive(c, "continuation") for c in continuation]
     if donning not in ("held", "free"):
         raise fail("donning", "'held' or 'free'", donning)
@@ -501,7 +512,8 @@ def solve_wearing(
     ramp = [j / load_steps for j in range(1, load_steps + 1)]
     steps: list[_Step] = []
     if held:  # closed bands: no end loads
-        steps += [_Step(c, 1.0, -1.0) for c in cont] + [_Step(1.0, 1.0, r) for r in ramp]
+        # without friction the problem is path independent: the hold is let go in one step
+        steps += [_Step(c, 1.0, -1.0) for c in cont] + [_Step(1.0, 1.0, r) for r in (ramp if mu > 0 else [1.0])]
     else:
         lramp = ramp if has_loads else [1.0]
         steps += [_Step(c, lramp[0], 1.0) for c in cont] + [_Step(1.0, r, 1.0) for r in lramp[1:]]
@@ -525,6 +537,7 @@ def solve_wearing(
         return "sliding" if mean_t > drift_limit else ""
 
     x = x0.ravel().copy()
+    settle_residual = float("nan")
     history: list[float] = []
     iterations = 0
     status = "converged"
@@ -552,11 +565,31 @@ def solve_wearing(
             nodal.law = base_law if step.contact == 1.0 else base_law.scaled(step.contact)
             problem.f_ext = f_start + (f_ext - f_start) * step.load + (1.0 - max(step.release, 0.0)) * f_hold
             final = len(queue) == 1
+            # the settled (donned) state is friction's reference: solved to the final tolerance,
+            # else friction locks its residual imbalance in (mirror asymmetry 2e-6 at 1e-5)
+            settled = holding and len(queue) > 1 and queue[1].release >= 0.0
             opts = options if final else replace(options, rtol=max(rtol, intermediate_rtol))
             if holding:
                 opts = replace(opts, line_search="energy")
+            elif held:
+                # letting go only shifts a settled equilibrium: no taut predictor (see NewtonOptions)
+                opts = replace(opts, predictor=False)
             ctol = coulomb_rtol if final else max(coulomb_rtol, intermediate_rtol)
-            out = _coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
+            out = NewtonOutcome(x, False, 0, [], "")
+            if settled:
+                # to the final tolerance where the body allows it (a faceted or posed surface can
+                # stall Newton above it: then the intermediate tolerance, as for any other step)
+                out = newton(problem, x, free=free, mass=mass, solve=solve, stop=drift,
+                             options=replace(opts, rtol=rtol, stall_iterations=8))
+                iterations += out.iterations
+                history.extend(out.history)
+                settle_residual = out.history[-1] if out.history else 0.0
+                if not out.converged and out.history and out.history[-1] < out.history[0]:
+                    x = out.x  # closer than the start: go on from there
+            if not out.converged:
+                out = _coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
+                if settled and out.history:
+                    settle_residual = out.history[-1]
             iterations += out.iterations
             history.extend(out.history)
             if out.reason == "sliding":
@@ -645,5 +678,7 @@ def solve_wearing(
         load_steps=step_index,
         info={"friction": mu, "element_size": h, "height": z0, "penalty_stiffness": k_pen,
               "tangential_stiffness": kt, "linear_solver": linear_solver, "drift_limit": drift_limit,
-              "donning": "held" if held else "free"},
+              "donning": "held" if held else "free",
+              # max |r| [N] of the settled (donned) state, friction's reference (NaN unless held)
+              "settle_residual": settle_residual},
     )

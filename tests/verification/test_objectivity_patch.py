@@ -1,8 +1,8 @@
 """Objectivity, the patch test and the uniaxial round trip of the finite-element membrane.
 
 * Objectivity: rotating and translating the whole problem (body and belt) is a symmetry of the
-  equations, so the nodal pressures must agree to the solver's accuracy (measured 4.8e-9 relative,
-  asserted 1e-8; see the test for why the issue's 1e-9 is not reached).
+  equations, so the pressures must agree to the solver's accuracy: measured 4.7e-10 relative once
+  the frictionless band's material-sliding null mode is accounted for (see the test).
 * Patch test: a homogeneous deformation ``x = F X`` of an irregular P1 mesh is an exact solution of
   the discrete equations: the residual vanishes at every interior node (to roundoff).
 * Uniaxial round trip: a free strip pulled by end forces ``F = N(εᵢ) w`` stretches to exactly
@@ -38,12 +38,43 @@ def test_objectivity_rotation_and_translation() -> None:
     res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14,
                            vertical=rot @ np.array([0.0, 0.0, 1.0]))
     assert ref.converged and res.converged
-    # Measured: 4.8e-9 relative in pressure, 1.1e-9 m in position (5e-8 before the held donning).
-    # The issue asks 1e-9; Newton stops at the roundoff floor of the contact forces (ε·k·A·|x|),
-    # and the wrinkled width direction (residual stiffness 1e-3 Y) amplifies that floor in the
-    # positions. The bound asserted is what the present solver reaches, not the target.
-    assert np.max(np.abs(res.pressure - ref.pressure)) < 1e-8 * np.max(ref.pressure)
-    assert np.max(np.abs((res.positions - shift) @ rot - ref.positions)) < 1e-8
+    # A frictionless closed band on a cylinder has a zero-energy mode in the continuum: its material
+    # slides round the section with the same spatial configuration (the tension is uniform). The
+    # discrete stiffness of that mode is tiny, so round-off leaves the two solves a tangential drift
+    # of the material of ~1e-8 m, and each node's pressure moves with it along p = T κ(s) (measured:
+    # raw nodal difference 5.5e-8 relative, drift 1.25e-8 m). Objectivity is a statement about the
+    # problem's solution, which is defined only up to that mode: the pressures are compared at
+    # the same place on the body, to first order in the drift, p_ref + (dp/ds) Δs.
+    back = (res.positions - shift) @ rot
+    nxt, prv = _neighbours_along_the_loop(ref.pattern_coords)
+    xr = ref.positions
+    tangent = xr[nxt] - xr[prv]
+    chord = np.linalg.norm(tangent, axis=1)
+    tangent /= chord[:, None]
+    drift = np.einsum("ij,ij->i", back - xr, tangent)
+    at_same_place = ref.pressure + (ref.pressure[nxt] - ref.pressure[prv]) / chord * drift
+    p_max = np.max(ref.pressure)
+    # measured 4.7e-10 relative; the issue asks 1e-9
+    assert np.max(np.abs(res.pressure - at_same_place)) < 1e-9 * p_max
+    # the raw nodal comparison is bounded by the null mode (5.5e-8 measured)
+    assert np.max(np.abs(res.pressure - ref.pressure)) < 1e-6 * p_max
+    # positions: equal up to the sliding drift (and the free translation along the axis, which the
+    # held donning fixes: measured 1.5e-14 m)
+    assert np.max(np.abs(back - xr - drift[:, None] * tangent)) < 1e-9
+    assert np.max(np.abs(drift)) < 1e-6
+
+
+def _neighbours_along_the_loop(uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Next and previous node along ``u`` in the same row of a structured closed band mesh."""
+    cols = np.unique(np.round(uv[:, 0], 9))
+    h = float(np.median(np.diff(cols)))
+    j = np.rint(uv[:, 0] / h).astype(int) % len(cols)
+    rows = np.unique(np.round(uv[:, 1], 9))
+    k = np.searchsorted(rows, np.round(uv[:, 1], 9))
+    grid = -np.ones((len(cols), len(rows)), dtype=int)
+    grid[j, k] = np.arange(len(uv))
+    assert np.all(grid >= 0)
+    return grid[(j + 1) % len(cols), k], grid[(j - 1) % len(cols), k]
 
 
 def _irregular_strip() -> PatternMesh:
