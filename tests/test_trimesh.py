@@ -445,8 +445,10 @@ def test_gap_gradient_is_the_normal_and_normal_gradient_is_the_hessian() -> None
         assert len(ang) > 150
         assert ang.max() < 0.05 * (edge * kappa_max) ** 2
         worst.append(ang.max())
-        # ∇n projected on the tangent plane and symmetrised is the returned Hessian
-        assert herr.max() < 2e-3 * hess.max()
+        # the returned Hessian is the symmetrised ∂n/∂x of the exact foot (measured 3.3e-10 of its
+        # largest entry: the central differences' own error, h = 1e-6 m; 2e-3 with the shape-operator
+        # estimate W (I + g W)⁻¹ of 0.2)
+        assert herr.max() < 1e-8 * hess.max()
     assert worst[0] / worst[1] == pytest.approx(4.0, rel=0.25)  # second order
 
 
@@ -541,3 +543,28 @@ def test_self_intersections() -> None:
     front = (v[:, 1] > 0) & (np.abs(v[:, 2]) < 0.1)
     v[front, 1] -= 0.3 * np.cos(v[front, 2] / 0.1 * np.pi / 2) ** 2
     assert clean.with_vertices(v, check=False).self_intersections() > 0
+
+
+def test_normal_is_continuous_across_a_convex_edge_for_points_inside() -> None:
+    """A point inside the body near a convex edge: the flat closest point jumps between the two
+    faces at the bisector, the smoothed foot does not (it solves ``x = S(b) + g n(b)`` exactly).
+
+    The torso's front midline is such an edge (the belt indents the tissue by ~1.4 mm there): with
+    two fixed-point updates of the foot, ``n_x`` jumped by 5.5e-5 across it and Newton stalled.
+    """
+    body = TriangulatedBody.cylinder(0.15, 0.3, 24, 12)
+    # a vertex column of the 24-gon at angle 0 is a convex edge; go 1.5 mm inside, on its bisector
+    col = np.flatnonzero(np.isclose(body.vertices[:, 1], 0.0) & (body.vertices[:, 0] > 0.1))
+    v = body.vertices[col[np.argsort(body.vertices[col, 2])]]
+    mid = 0.5 * (v[len(v) // 2] + v[len(v) // 2 + 1])
+    x = mid - np.array([0.0015, 0.0, 0.0])
+    offsets = np.array([-1e-9, 0.0, 1e-9])
+    q = body.query(x[None, :] + offsets[:, None] * np.array([0.0, 1.0, 0.0]))
+    assert len(set(q.face.tolist())) >= 2  # the flat search does switch faces here
+    # normal and gap are continuous (and mirror-symmetric) across the bisector
+    assert np.max(np.abs(q.normal[0, 1] + q.normal[2, 1])) < 1e-12
+    assert abs(q.normal[1, 1]) < 1e-12
+    # the gap is continuous, mirror-symmetric, and varies only at the rate |∇g − n| (the Phong
+    # patches meet at the edge with a crease of second order in the facet angle: 2.2e-3 here)
+    assert abs(q.gap[0] - q.gap[2]) < 1e-18
+    assert abs(q.gap[0] - q.gap[1]) < 3e-3 * 1e-9

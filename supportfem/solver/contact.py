@@ -77,6 +77,8 @@ class ContactEvaluation:
     friction_force: FloatArray  # (n, 3) [N]
     stick: BoolArray  # (n,)
     query: SurfaceQuery
+    #: (n, 3, 3) node blocks of ``tangent`` (the contact tangent is block diagonal), or None
+    tangent_blocks: FloatArray | None = None
 
 
 class NodalContact:
@@ -236,7 +238,7 @@ class NodalContact:
             rows = (3 * np.arange(n)[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
             cols = rows.transpose(0, 2, 1)
             k = sp.csr_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * n, 3 * n))
-        return ContactEvaluation(energy, res.ravel(), k, fn, ft, stick, q)
+        return ContactEvaluation(energy, res.ravel(), k, fn, ft, stick, q, blocks if tangent else None)
 
     def commit(self, x: FloatArray, evaluation: ContactEvaluation) -> None:
         """Update anchors after a converged step (return mapping of the slipped nodes)."""

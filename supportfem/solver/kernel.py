@@ -99,6 +99,7 @@ class MembraneKernel:
         self.edofs: IntArray = (3 * self.elements[:, :, None] + np.arange(3)[None, None, :]).reshape(m, 9)
         self._scatter, self._indices, self._indptr = self._block_pattern()
         self.nnz = len(self._indices)
+        self._diag_block_pos: NDArray[np.int64] | None = None
         self._edofs_flat: IntArray = self.edofs.ravel()
         self._scatter_iso: IntArray | None = None  # scatter of the δ_ij node-block entries (built on use)
         # small-strain taut material tangent (the predictor for relaxed elements)
@@ -273,6 +274,22 @@ class MembraneKernel:
         out = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n_dofs, self.n_dofs))
         out.has_sorted_indices = True
         return out
+
+    def add_node_blocks(self, k: sp.csr_matrix, blocks: FloatArray, nodes: NDArray[np.int64] | None = None) -> None:
+        """Add (m, 3, 3) ``blocks`` to the diagonal node blocks of ``nodes`` (default: all) of ``k`` in place.
+
+        ``k`` must have the kernel's sparsity pattern (a matrix from :meth:`assemble`); the node
+        blocks of the contact and donning-hold tangents go straight into its data instead of a
+        sparse matrix sum (which rebuilds the pattern).
+        """
+        if self._diag_block_pos is None:
+            rows = np.repeat(np.arange(self.n_dofs), np.diff(self._indptr))
+            node_r, node_c = rows // 3, self._indices // 3
+            on = np.flatnonzero(node_r == node_c)  # entries of the diagonal node blocks, row-major
+            pos = on.reshape(self.n_nodes, 3, 3)  # sorted CSR: each block row holds its 3 columns in order
+            self._diag_block_pos = pos
+        pos = self._diag_block_pos if nodes is None else self._diag_block_pos[nodes]
+        np.add.at(k.data, pos.ravel(), np.asarray(blocks, dtype=float).ravel())
 
     def current_node_area(self, x: FloatArray) -> FloatArray:
         """(n,) lumped nodal area of the deformed membrane [m²] (one third of each current triangle)."""

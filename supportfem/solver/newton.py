@@ -115,9 +115,11 @@ def newton(
     size = float(np.max(np.abs(x), initial=0.0))
     best = np.inf
     best_it = 0
+    all_free = bool(np.all(free))
+    full_steps = True  # was the last step a full one (then the next trial evaluates the tangent too)
     for it in range(1, options.max_iterations + 1):
         assert k is not None
-        kf = k[free][:, free]
+        kf = k if all_free else k[free][:, free]
         diag = np.abs(kf.diagonal())
         # roundoff floor: a residual cannot be computed more accurately than ε·|K|·|x|
         floor = 16.0 * np.finfo(float).eps * float(np.max(diag, initial=0.0)) * size
@@ -135,7 +137,7 @@ def newton(
         while not accepted:
             c = shift * base
             try:
-                dx_free = solve((kf + sp.diags(c * mf)).tocsr(), -r[free])
+                dx_free = solve(_shifted(kf, c * mf), -r[free])
             except LinearSolveError:
                 shift *= 1e3
                 if shift > options.max_shift:
@@ -148,7 +150,7 @@ def newton(
                 first = False
                 _, _, k, _ = problem.evaluate(x, tangent=True, first=False)
                 assert k is not None
-                kf = k[free][:, free]
+                kf = k if all_free else k[free][:, free]
                 continue
             if options.line_search == "energy" and slope >= 0.0:
                 shift = max(shift * 100.0, 1e-6)
@@ -159,7 +161,10 @@ def newton(
             r2 = float(np.linalg.norm(r[free]))
             for _ in range(options.backtracks + 1):
                 xt = x + alpha * dx
-                e_t, r_t, _, _ = problem.evaluate(xt, tangent=False, first=False)
+                # after an accepted full step, expect another: evaluate the tangent with the trial
+                # (saves the re-evaluation at the new iterate; wasted only if the step is cut)
+                with_k = alpha == 1.0 and full_steps
+                e_t, r_t, k_t, scale_t = problem.evaluate(xt, tangent=with_k, first=False)
                 r2_t = float(np.linalg.norm(r_t[free]))
                 if options.line_search == "energy":
                     ok = e_t <= energy + 1e-4 * alpha * slope or r2_t < (1.0 - 1e-4 * alpha) * r2
@@ -175,7 +180,7 @@ def newton(
                     first = False
                     _, _, k, _ = problem.evaluate(x, tangent=True, first=False)
                     assert k is not None
-                    kf = k[free][:, free]
+                    kf = k if all_free else k[free][:, free]
                     continue
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
@@ -184,7 +189,11 @@ def newton(
         if alpha == 1.0:
             shift = max(shift * 0.1, 1e-14)
         first = False
-        energy, r, k, scale = problem.evaluate(x, tangent=True, first=first)
+        if alpha == 1.0 and k_t is not None:
+            energy, r, k, scale = e_t, r_t, k_t, scale_t
+        else:
+            energy, r, k, scale = problem.evaluate(x, tangent=True, first=first)
+        full_steps = alpha == 1.0
         if stop is not None:
             why = stop(x)
             if why:
@@ -192,6 +201,21 @@ def newton(
                 return NewtonOutcome(x, False, it, history, why)
     history.append(float(np.max(np.abs(r[free]), initial=0.0)))
     return NewtonOutcome(x, False, options.max_iterations, history, "maximum iterations")
+
+
+def _shifted(k: sp.csr_matrix, shift: FloatArray) -> sp.csr_matrix:
+    """``k + diag(shift)`` with ``k``'s sparsity pattern when it holds the whole diagonal.
+
+    Keeping the pattern lets the linear solvers reuse their ordering / symbolic analysis.
+    """
+    n = k.shape[0]
+    rows = np.repeat(np.arange(n), np.diff(k.indptr))
+    pos = np.flatnonzero(k.indices == rows)
+    if len(pos) != n:
+        return (k + sp.diags(shift)).tocsr()
+    out = k.copy()
+    out.data[pos] += shift
+    return out
 
 
 class _Proximal:

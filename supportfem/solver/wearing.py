@@ -108,10 +108,10 @@ class _Hold:
         self.anchor = anchor
         self.k = stiffness
         dd = np.outer(direction, direction)
+        self.blocks = stiffness[:, None, None] * dd[None]  # (k, 3, 3) node blocks of the tangent
         rows = (3 * nodes[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
         self.tangent = sp.csr_matrix(
-            ((stiffness[:, None, None] * dd[None]).ravel(), (rows.ravel(), rows.transpose(0, 2, 1).ravel())),
-            shape=(3 * n, 3 * n),
+            (self.blocks.ravel(), (rows.ravel(), rows.transpose(0, 2, 1).ravel())), shape=(3 * n, 3 * n)
         )
 
     def forces(self, x: FloatArray) -> tuple[float, FloatArray]:
@@ -149,9 +149,13 @@ class _Problem:
         k = None
         if tangent:
             assert m.tangent is not None and c.tangent is not None
-            k = (m.tangent + c.tangent).tocsr()
+            k = m.tangent  # fresh from the kernel: the node blocks go into its data in place
+            if c.tangent_blocks is not None:
+                self.kernel.add_node_blocks(k, c.tangent_blocks)
+            else:
+                k = (k + c.tangent).tocsr()
             if self.hold is not None:
-                k = (k + self.hold.tangent).tocsr()
+                self.kernel.add_node_blocks(k, self.hold.blocks, self.hold.nodes)
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
         return energy, r, k, scale
 
@@ -581,11 +585,12 @@ def solve_wearing(
                 # stall Newton above it: then the intermediate tolerance, as for any other step)
                 out = newton(problem, x, free=free, mass=mass, solve=solve, stop=drift,
                              options=replace(opts, rtol=rtol, stall_iterations=8))
-                iterations += out.iterations
-                history.extend(out.history)
                 settle_residual = out.history[-1] if out.history else 0.0
-                if not out.converged and out.history and out.history[-1] < out.history[0]:
-                    x = out.x  # closer than the start: go on from there
+                if not out.converged:
+                    iterations += out.iterations
+                    history.extend(out.history)
+                    if out.history and out.history[-1] < out.history[0]:
+                        x = out.x  # closer than the start: go on from there
             if not out.converged:
                 out = _coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
                 if settled and out.history:
