@@ -15,6 +15,7 @@ relaxation).
 
 from __future__ import annotations
 
+import math
 import warnings
 from pathlib import Path
 from typing import Any
@@ -203,19 +204,35 @@ class TensileCurve:
             stacklevel=stacklevel,
         )
 
+    def _pieces(self) -> _Pieces:
+        """The piecewise-polynomial tables of ``U``, ``N`` and ``dN/dε`` (built once, cached).
+
+        Built lazily from the interpolants, so curves unpickled from older versions get them too.
+        """
+        pieces: _Pieces | None = self.__dict__.get("_pp_pieces")
+        if pieces is None:
+            pieces = _Pieces(self._pchip.x, (self._ipchip.c, self._pchip.c, self._dpchip.c))
+            self._pp_pieces = pieces
+        return pieces
+
     def _raw(self, e: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """``(U, N, dN/dε)`` at ``e`` without any range check (linear beyond the data)."""
-        inside = np.clip(e, 0.0, self._eps_end)
-        u = np.asarray(self._ipchip(inside), dtype=float)
-        n = np.asarray(self._pchip(inside), dtype=float)
-        dn = np.asarray(self._dpchip(inside), dtype=float)
-        d = e - self._eps_end
-        beyond = d > 0.0
-        u = np.where(beyond, self._u_end + self._n_end * d + 0.5 * self._slope_end * d * d, u)
-        n = np.where(beyond, self._n_end + self._slope_end * d, n)
-        dn = np.where(beyond, self._slope_end, dn)
-        neg = e <= 0.0
-        return np.where(neg, 0.0, u), np.where(neg, 0.0, n), dn
+        e = np.asarray(e, dtype=float)
+        inside = np.minimum(np.maximum(e, 0.0), self._eps_end)
+        res = self._pieces().evaluate(inside.reshape(-1) if inside.ndim != 1 else inside)
+        u, n, dn = res if e.ndim == 1 else (v.reshape(e.shape) for v in res)
+        if e.size == 0:
+            return u, n, dn
+        if np.fmax.reduce(e, axis=None) > self._eps_end:
+            d = e - self._eps_end
+            beyond = d > 0.0
+            u = np.where(beyond, self._u_end + self._n_end * d + 0.5 * self._slope_end * d * d, u)
+            n = np.where(beyond, self._n_end + self._slope_end * d, n)
+            dn = np.where(beyond, self._slope_end, dn)
+        if np.fmin.reduce(e, axis=None) <= 0.0:
+            neg = e <= 0.0
+            u, n = np.where(neg, 0.0, u), np.where(neg, 0.0, n)
+        return u, n, dn
 
     def evaluate(self, eps: ArrayLike, *, check: bool = True) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Energy ``U`` [J/m²], force ``N`` [N/m] and stiffness ``dN/dε`` [N/m] at once.
@@ -306,6 +323,139 @@ class TensileCurve:
         )
 
     __hash__ = None  # type: ignore[assignment]
+
+
+class _Pieces:
+    """Breakpoints and coefficient tables of piecewise polynomials sharing them (scipy ``PPoly``).
+
+    :meth:`evaluate` gives the same numbers as calling the ``PPoly`` objects (the same interval
+    search and the same power sums, from the constant term up), with one interval search and one
+    power sum for all of them and without scipy's per-call overhead.
+    """
+
+    #: from this many points on the interval is found from a uniform bucket table, not by bisection
+    BUCKETS_FROM = 2000
+
+    def __init__(self, x: FloatArray, coefs: tuple[FloatArray, ...]) -> None:
+        self.x = np.ascontiguousarray(x, dtype=float)
+        self.orders = tuple(int(c.shape[0]) for c in coefs)
+        # table[r, i]: one row per coefficient (each polynomial's in ascending powers), one column per interval
+        self.table = np.ascontiguousarray(np.concatenate([np.asarray(c, dtype=float)[::-1] for c in coefs]))
+        self.last = len(self.x) - 2
+        self.interior = self.x[1:-1].copy()
+        span = float(self.x[-1] - self.x[0])
+        h = float(np.min(np.diff(self.x)))
+        nb = math.ceil(span / h) + 1 if h > 0.0 else 0
+        self.inv_width = 0.0
+        self.lookup = np.zeros(1, dtype=np.intp)
+        if 0 < nb <= 8192:
+            # bucket b = floor((ε − x0) / h) holds at most one breakpoint: its interval is that of the
+            # bucket's start or the next one (the comparisons below make the result exact)
+            self.inv_width = 1.0 / h
+            starts = self.x[0] + h * np.arange(nb + 2)
+            self.lookup = np.clip(np.searchsorted(self.x, starts, side="right") - 1, 0, self.last).astype(np.intp)
+
+    def interval(self, e: FloatArray) -> NDArray[np.intp]:
+        """Index ``i`` with ``x[i] <= e < x[i + 1]`` (the last interval closed) for ``e`` (n,) in [x0, x_end]."""
+        x = self.x
+        i: NDArray[np.intp]
+        if self.inv_width > 0.0 and e.size >= self.BUCKETS_FROM:
+            with np.errstate(invalid="ignore"):  # NaN rows: any bucket (the result stays NaN)
+                b = ((e - x[0]) * self.inv_width).astype(np.intp)
+            i = self.lookup.take(b, mode="clip")
+            i -= e < x.take(i)
+            i += e >= x.take(i + 1, mode="clip")
+            np.minimum(i, self.last, out=i)
+            np.maximum(i, 0, out=i)
+            return i
+        # the count of interior breakpoints ≤ e: in [0, last] already (below x0: 0, at x_end: last)
+        return np.searchsorted(self.interior, e, side="right")
+
+    def evaluate(self, e: FloatArray) -> list[FloatArray]:
+        """The polynomials at ``e`` (n,) within the breakpoints."""
+        i = self.interval(e)
+        return _power_sums(self.table, self.orders, i, e - self.x[i])
+
+
+def _power_sums(table: FloatArray, orders: tuple[int, ...], i: NDArray[np.intp], s: FloatArray) -> list[FloatArray]:
+    """``Σ_k c_k s^k`` of each polynomial (rows of ``table`` by ``orders``) on the intervals ``i``.
+
+    Summed from the constant term up with ``s^k`` by repeated products, as scipy's ``PPoly``.
+    """
+    g: FloatArray = np.take(table, i, axis=1)
+    powers = [s]
+    for _ in range(max(orders) - 2):
+        powers.append(powers[-1] * s)
+    out = []
+    row = 0
+    for k in orders:
+        res: FloatArray = g[row]
+        for kp in range(1, k):
+            res = res + g[row + kp] * powers[kp - 1]
+        out.append(res)
+        row += k
+    return out
+
+
+class JoinedCurves:
+    """Several curves evaluated at once (for the laws' inner loops on small arrays).
+
+    :meth:`raw` gives the numbers of ``curves[k].evaluate(parts[k], check=False)``, joined in
+    order; plain interpolated curves share one pass of array operations for all parts.
+    """
+
+    def __init__(self, curves: tuple[TensileCurve, ...]) -> None:
+        self.curves = curves
+        self.joined = all(type(cv)._raw is TensileCurve._raw for cv in curves)  # no closed form
+        if not self.joined:
+            return
+        pieces = [cv._pieces() for cv in curves]
+        self.orders = tuple(max(k) for k in zip(*(p.orders for p in pieces), strict=True))
+        tables = []
+        for p in pieces:  # the same layout for every curve (zero-padded: + 0·s^k is exact)
+            t = np.zeros((sum(self.orders), p.table.shape[1]))
+            src = dst = 0
+            for k, kk in zip(p.orders, self.orders, strict=True):
+                t[dst:dst + k] = p.table[src:src + k]
+                src, dst = src + k, dst + kk
+            tables.append(t)
+        self.pieces = pieces
+        self.table = np.ascontiguousarray(np.concatenate(tables, axis=1))
+        self.starts = np.concatenate([p.x[:-1] for p in pieces])
+        self.offsets = np.cumsum([0] + [len(p.x) - 1 for p in pieces])[:-1].tolist()
+
+    def raw(self, parts: list[FloatArray]) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(U, N, dN/dε)`` (no range check) of curve ``k`` at ``parts[k]`` (each (n_k,)), joined in order."""
+        if not self.joined:
+            out = [cv.evaluate(e, check=False) for e, cv in zip(parts, self.curves, strict=True)]
+            return (np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out]),
+                    np.concatenate([o[2] for o in out]))
+        insides = [np.minimum(np.maximum(e, 0.0), cv._eps_end) for e, cv in zip(parts, self.curves, strict=True)]
+        idx = []
+        for inside, p, off in zip(insides, self.pieces, self.offsets, strict=True):
+            i = p.interval(inside)
+            if off:
+                i += off
+            idx.append(i)
+        i = np.concatenate(idx)
+        u, n, dn = _power_sums(self.table, self.orders, i, np.concatenate(insides) - self.starts[i])
+        pos = 0
+        for e, cv in zip(parts, self.curves, strict=True):
+            sl = slice(pos, pos + len(e))
+            pos += len(e)
+            if e.size == 0:
+                continue
+            if np.fmax.reduce(e, axis=None) > cv._eps_end:  # linear beyond the data, on those rows only
+                rows = np.flatnonzero(e > cv._eps_end) + sl.start
+                d = e[rows - sl.start] - cv._eps_end
+                u[rows] = cv._u_end + cv._n_end * d + 0.5 * cv._slope_end * d * d
+                n[rows] = cv._n_end + cv._slope_end * d
+                dn[rows] = cv._slope_end
+            if np.fmin.reduce(e, axis=None) <= 0.0:
+                rows = np.flatnonzero(e <= 0.0) + sl.start
+                u[rows] = 0.0
+                n[rows] = 0.0
+        return u, n, dn
 
 
 def _validate_points(eps: FloatArray, force: FloatArray, branch: str) -> None:
