@@ -8,13 +8,16 @@ a watertight, outward-oriented triangle mesh:
   normal is the normalised barycentric interpolation of (angle-weighted, crease-aware) vertex
   normals, and the gap is measured to the Phong-tessellated curved patch
 
-      S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i,   gap = (x − S(b))·n_s(b),
+      S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i,   x = S(b) + gap · n_s(b),
 
-  with shape factor ``α = 1/2`` (the value for which a circular arc, and a sphere, are
-  reproduced to fourth order in the facet angle; ``α = 1`` overshoots by the flat sag);
-* ``hessian`` is the tangent-projected, symmetrised gradient of the interpolated normal field
-  (the discrete shape operator ``W``) carried to the query point as ``W (I + g W)⁻¹``, the
-  Hessian of the signed distance, as the analytic bodies return it.
+  the foot ``b`` solved exactly by Newton's method from the flat closest point (so both faces of
+  an edge give the same foot on it, also for points inside the body), with shape factor
+  ``α = 1/2`` (the value for which a circular arc, and a sphere, are reproduced to fourth order
+  in the facet angle; ``α = 1`` overshoots by the flat sag);
+* ``hessian`` is the symmetrised ``∂n_s/∂x`` of the normal carried by that foot (implicit
+  function theorem), the counterpart of the Hessian of the signed distance the analytic bodies
+  return; ``∇gap`` itself differs from ``n_s`` by the angle between the Phong patch's own normal
+  and the interpolated one, second order in the facet angle.
 
 Coordinates are in metres. Test bodies: :meth:`TriangulatedBody.cylinder`,
 :meth:`TriangulatedBody.ellipsoid`. Scans: :meth:`TriangulatedBody.from_file` (see
