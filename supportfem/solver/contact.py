@@ -72,13 +72,22 @@ class ContactEvaluation:
 
     energy: float  # normal-law energy [J]
     residual: FloatArray  # (3n,) contribution to ∂Π/∂x − f_friction
-    tangent: sp.csr_matrix | None
+    #: (n, 3, 3) node blocks of the tangent (the contact tangent is block diagonal), or None
+    tangent_blocks: FloatArray | None
     normal_force: FloatArray  # (n,) A p [N]
     friction_force: FloatArray  # (n, 3) [N]
     stick: BoolArray  # (n,)
     query: SurfaceQuery
-    #: (n, 3, 3) node blocks of ``tangent`` (the contact tangent is block diagonal), or None
-    tangent_blocks: FloatArray | None = None
+
+    @property
+    def tangent(self) -> sp.csr_matrix | None:
+        """The (3n, 3n) tangent assembled from :attr:`tangent_blocks` (None without a tangent)."""
+        if self.tangent_blocks is None:
+            return None
+        n = len(self.tangent_blocks)
+        rows = (3 * np.arange(n)[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
+        return sp.csr_matrix((self.tangent_blocks.ravel(), (rows.ravel(), rows.transpose(0, 2, 1).ravel())),
+                             shape=(3 * n, 3 * n))
 
 
 class NodalContact:
@@ -233,12 +242,7 @@ class NodalContact:
                     term = sh[:, :, None] * dm[:, None, :]
                     term += (mag[sl] / smag[sl])[:, None, None] * np.einsum("ijk,ikl->ijl", pj, dsl)
                     blocks[sl] += term
-        k = None
-        if tangent:
-            rows = (3 * np.arange(n)[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
-            cols = rows.transpose(0, 2, 1)
-            k = sp.csr_matrix((blocks.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * n, 3 * n))
-        return ContactEvaluation(energy, res.ravel(), k, fn, ft, stick, q, blocks if tangent else None)
+        return ContactEvaluation(energy, res.ravel(), blocks if tangent else None, fn, ft, stick, q)
 
     def commit(self, x: FloatArray, evaluation: ContactEvaluation) -> None:
         """Update anchors after a converged step (return mapping of the slipped nodes)."""

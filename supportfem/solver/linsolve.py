@@ -52,6 +52,7 @@ from numpy.typing import NDArray
 
 from .._validation import check_choice, check_real, fail
 from ..errors import MissingDependencyError
+from ._sparse import as_canonical_csr
 from .ordering import nested_dissection_ordering
 
 __all__ = [
@@ -88,15 +89,6 @@ class LinearSolveError(RuntimeError):
 def pardiso_available() -> bool:
     """Whether ``pypardiso`` is installed (found without importing it: its import searches for MKL)."""
     return importlib.util.find_spec("pypardiso") is not None
-
-
-def _as_csr(a: sp.spmatrix | sp.sparray) -> sp.csr_matrix:
-    """``a`` as a CSR matrix with sorted indices and no duplicates (a copy only if needed)."""
-    out = a if isinstance(a, sp.csr_matrix) else sp.csr_matrix(a)
-    if not out.has_canonical_format:
-        out = out.copy()
-        out.sum_duplicates()
-    return out
 
 
 def _check_solution(a: sp.csr_matrix, b: FloatArray, x: FloatArray) -> FloatArray:
@@ -211,7 +203,7 @@ class SuperLUSolver:
 
     def __call__(self, a: sp.csr_matrix, b: FloatArray) -> FloatArray:
         """Solve ``a x = b`` for ``x`` (n,); :class:`LinearSolveError` if singular or inaccurate."""
-        a = _as_csr(a)
+        a = as_canonical_csr(a)
         b = np.asarray(b, dtype=float)
         self.factorizations += 1
         if not self._pattern.same(a):
@@ -387,7 +379,7 @@ class PardisoSolver:
 
     def __call__(self, a: sp.csr_matrix, b: FloatArray) -> FloatArray:
         """Solve ``a x = b`` for ``x`` (n,); :class:`LinearSolveError` if singular or inaccurate."""
-        a = _as_csr(a)
+        a = as_canonical_csr(a)
         b = np.ascontiguousarray(b, dtype=float)
         if not self._pattern.same(a):
             self._analyse(a)

@@ -17,18 +17,11 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 from scipy.sparse import csgraph
 
+from ._sparse import as_canonical_csr
+
 __all__ = ["nested_dissection_ordering"]
 
 IntArray = NDArray[np.int64]
-
-
-def _as_csr(a: sp.spmatrix | sp.sparray) -> sp.csr_matrix:
-    out = a if isinstance(a, sp.csr_matrix) else sp.csr_matrix(a)
-    if not out.has_canonical_format:
-        out = out.copy()
-        out.sum_duplicates()
-        out.sort_indices()
-    return out
 
 
 def _node_graph(a: sp.csr_matrix, block: int = 3) -> tuple[sp.csr_matrix, int]:
@@ -273,7 +266,7 @@ def nested_dissection_ordering(a: sp.csr_matrix, *, leaf: int = 8) -> IntArray:
     node blocks; dof ``i`` of node ``i // 3``) and the node ordering is expanded keeping each
     node's dofs adjacent. See :func:`_nested_dissection` for the separators.
     """
-    a = _as_csr(a)
+    a = as_canonical_csr(a)
     g, block = _node_graph(a)
     order = _nested_dissection(g, leaf=leaf)
     if block == 1:

@@ -102,17 +102,12 @@ class _Hold:
     """
 
     def __init__(self, nodes: NDArray[np.int64], direction: FloatArray, anchor: FloatArray,
-                 stiffness: FloatArray, n: int) -> None:
+                 stiffness: FloatArray) -> None:
         self.nodes = nodes
         self.d = direction
         self.anchor = anchor
         self.k = stiffness
-        dd = np.outer(direction, direction)
-        self.blocks = stiffness[:, None, None] * dd[None]  # (k, 3, 3) node blocks of the tangent
-        rows = (3 * nodes[:, None, None] + np.arange(3)[None, :, None]) * np.ones((1, 1, 3), dtype=np.int64)
-        self.tangent = sp.csr_matrix(
-            (self.blocks.ravel(), (rows.ravel(), rows.transpose(0, 2, 1).ravel())), shape=(3 * n, 3 * n)
-        )
+        self.blocks = stiffness[:, None, None] * np.outer(direction, direction)[None]  # (k, 3, 3) tangent blocks
 
     def forces(self, x: FloatArray) -> tuple[float, FloatArray]:
         """Energy [J] and (n_nodes, 3) forces [N] of the springs on the band at positions ``x``."""
@@ -148,12 +143,9 @@ class _Problem:
             r = r - f_h.ravel()
         k = None
         if tangent:
-            assert m.tangent is not None and c.tangent is not None
+            assert m.tangent is not None and c.tangent_blocks is not None
             k = m.tangent  # fresh from the kernel: the node blocks go into its data in place
-            if c.tangent_blocks is not None:
-                self.kernel.add_node_blocks(k, c.tangent_blocks)
-            else:
-                k = (k + c.tangent).tocsr()
+            self.kernel.add_node_blocks(k, c.tangent_blocks)
             if self.hold is not None:
                 self.kernel.add_node_blocks(k, self.hold.blocks, self.hold.nodes)
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
@@ -557,7 +549,7 @@ def solve_wearing(
             step = queue[0]
             holding = step.release < 0.0
             if holding and problem.hold is None:
-                problem.hold = _Hold(hold_nodes, up, x0[hold_nodes].copy(), hold_k, n)
+                problem.hold = _Hold(hold_nodes, up, x0[hold_nodes].copy(), hold_k)
             if not holding and problem.hold is not None:
                 # let go: the hands' forces become dead loads that are ramped down to zero
                 _, f_h = problem.hold.forces(x.reshape(-1, 3))
