@@ -69,6 +69,7 @@ def test_element_size_larger_than_width() -> None:
         ({"initial_positions": np.full((3, 3), np.nan)}, "initial_positions"),
         ({"continuation": (0.1, 0.5)}, "continuation"),
         ({"linear_solver": "magic"}, "linear_solver"),
+        ({"accept_rtol": 1e-12}, "accept_rtol"),
     ],
 )
 def test_bad_solver_arguments(kwargs: dict[str, object], name: str) -> None:

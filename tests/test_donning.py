@@ -41,6 +41,13 @@ def test_held_donning_on_a_cylinder_is_the_frictionless_state() -> None:
     locked = sf.solve_wearing(band, FABRIC, body, friction=0.3, element_size=0.01, donning="free")
     assert held.converged and smooth.converged and locked.converged
     assert held.info["donning"] == "held" and smooth.info["donning"] == "free"
+    # the returned state is the solved equilibrium (evaluated before the friction anchors are
+    # committed); its residual, with Coulomb's law itself rather than the frozen limits of the last
+    # solve, is what the Coulomb fixed point leaves: ≤ coulomb_rtol (1e-6) of the largest limit,
+    # which is below the force scale — and rtol plus round-off without friction
+    assert all(res.info["final_step"] == "converged" for res in (held, smooth, locked))
+    assert smooth.info["final_residual"] < 1e-8
+    assert held.info["final_residual"] < 1e-6 and locked.info["final_residual"] < 1e-6
     # the settled state is solved to intermediate_rtol (1e-5 of the force scale) and friction then
     # holds that small imbalance: agreement to ~1e-5 (measured 2.4e-5 relative), not to roundoff
     assert np.max(np.abs(held.pressure - smooth.pressure)) < 1e-4 * np.max(smooth.pressure)

@@ -107,3 +107,53 @@ def test_newton_stagnation_exit_is_optional() -> None:
                  options=NewtonOptions(line_search="residual", stall_iterations=3, max_shift=1e-3))
     assert not out.converged
     assert out.reason in ("stagnation", "line search failed")
+
+
+class _NoisyEnergy:
+    """``E = Σ (x⁴/4 − x) + 10³`` returned with a round-off-sized drift (every call 1e-14 lower)
+    and a tangent 0.3× the true one, so a full Newton step overshoots the root ``x = 1`` 3.3-fold."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def evaluate(self, x: np.ndarray, *, tangent: bool, first: bool) -> Eval:
+        self.calls += 1
+        e = float(np.sum(0.25 * x**4 - x)) + 1e3 - 1e-14 * self.calls
+        r = x**3 - 1.0
+        k = sp.diags(0.9 * x**2).tocsr() if tangent else None
+        return e, r, k, 1.0
+
+
+def test_energy_line_search_ignores_energy_round_off() -> None:
+    """Near the root the predicted energy change (~1e-20) is far below the energy's round-off
+    (~1e-13 on 10³): the step must then be judged by the residual, else the noisy energy accepts
+    the overshooting steps and the residual stalls near 1e-7 (what happened before the fix)."""
+    out = newton(_NoisyEnergy(), np.full(3, 2.0), free=np.ones(3, dtype=bool), mass=np.ones(3),
+                 solve=get_linear_solver("superlu"), options=NewtonOptions(rtol=1e-12, max_iterations=200))
+    assert out.converged, (out.reason, out.history[-5:])
+    np.testing.assert_allclose(out.x, 1.0, rtol=0.0, atol=1e-12)
+
+
+class _NoiseFloor:
+    """``r = x³ − 1`` plus a deterministic pseudo-random error of 1e-9 per evaluation: no
+    iterate can get below ~1e-9, whatever the tolerance asks."""
+
+    def __init__(self) -> None:
+        self.rng = np.random.default_rng(3)
+
+    def evaluate(self, x: np.ndarray, *, tangent: bool, first: bool) -> Eval:
+        r = x**3 - 1.0 + 1e-9 * self.rng.uniform(-1.0, 1.0, x.shape)
+        k = sp.diags(3.0 * x**2).tocsr() if tangent else None
+        return float(np.sum(0.25 * x**4 - x)), r, k, 1.0
+
+
+def test_newton_accepts_the_best_iterate_above_a_noise_floor() -> None:
+    """Below ``accept_rtol`` a stalled iteration returns its best iterate as converged; without it
+    the same problem fails at the iteration limit."""
+    kw = {"free": np.ones(3, dtype=bool), "mass": np.ones(3), "solve": get_linear_solver("superlu")}
+    out = newton(_NoiseFloor(), np.full(3, 2.0), options=NewtonOptions(rtol=1e-13, accept_rtol=1e-6), **kw)
+    assert out.converged and out.reason == "converged to accept_rtol"
+    np.testing.assert_allclose(out.x, 1.0, rtol=0.0, atol=3.4e-7)  # |r| ≤ 1e-6 with r′ = 3: |x − 1| ≤ 3.4e-7
+    assert out.history[-1] <= 1e-6
+    strict = newton(_NoiseFloor(), np.full(3, 2.0), options=NewtonOptions(rtol=1e-13), **kw)
+    assert not strict.converged and strict.reason == "maximum iterations"

@@ -8,9 +8,12 @@ descent direction, lowered after every full step so the quadratic rate returns. 
 residual ``r`` itself is never shifted, the converged state is the true equilibrium.
 
 Line search: the energy (Armijo) for conservative problems, the residual norm when friction
-makes the problem non-conservative. A first iteration whose *predictor* tangent (``first=True``)
-gives no descent or no acceptable step is redone with the true tangent before the shift is
-raised (capstan strap: symmetric hang 695 → 172 iterations, 0.95·e^{μπ} hold 720 → 516).
+makes the problem non-conservative; a residual decrease is always accepted, and it is the only
+test where the predicted energy change is below the energy's round-off (:data:`ENERGY_NOISE`):
+near convergence the energy test is noise and let a frictional step on the torso cycle between
+residuals of 1e-9 and 8e-6 until it ran out of iterations. A first iteration whose *predictor*
+tangent (``first=True``) gives no descent or no acceptable step is redone with the true tangent
+before the shift is raised (capstan strap: symmetric hang 695 → 172 iterations, 0.95·e^{μπ} hold 720 → 516).
 """
 
 from __future__ import annotations
@@ -29,6 +32,13 @@ __all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "prox
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+
+#: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
+#: predicted energy change is not tested, the line search then asks for a smaller residual
+ENERGY_NOISE = 64.0 * float(np.finfo(float).eps)
+
+#: iterations without a new minimum after which a residual below ``accept_rtol`` is accepted
+ACCEPT_STALL = 8
 
 
 class NonlinearProblem(Protocol):
@@ -69,6 +79,12 @@ class NewtonOptions:
         tightens or slightly changes an equilibrium, whose relaxed elements are already where they
         belong (the taut predictor then flips them all taut and Newton spends iterations finding
         the wrinkled set again: ellipse wrap at 20k triangles, final step 8 → 3 iterations).
+    accept_rtol
+        If set (≥ ``rtol``): once the residual is below ``accept_rtol · F``, an iteration that then
+        fails — no new minimum for :data:`ACCEPT_STALL` iterations, the iteration limit, a failed
+        line search — returns the best iterate below it as converged (reason
+        ``"converged to accept_rtol"``) instead of failing. For residuals that have a noise floor
+        above ``rtol · F`` (contact on a triangulated body).
     """
 
     rtol: float = 1e-10
@@ -79,6 +95,7 @@ class NewtonOptions:
     backtracks: int = 8
     stall_iterations: int = 0
     predictor: bool = True
+    accept_rtol: float | None = None
 
 
 @dataclass
@@ -115,6 +132,7 @@ def newton(
     size = float(np.max(np.abs(x), initial=0.0))
     best = np.inf
     best_it = 0
+    accept = _Acceptable(history)
     all_free = bool(np.all(free))
     full_steps = True  # was the last step a full one (then the next trial evaluates the tangent too)
     for it in range(1, options.max_iterations + 1):
@@ -127,6 +145,8 @@ def newton(
         history.append(rn)
         if rn <= options.rtol * scale + floor:
             return NewtonOutcome(x, True, it - 1, history, "converged")
+        if options.accept_rtol is not None and accept.record(x, rn, it, options.accept_rtol * scale + floor):
+            return accept.outcome(it - 1)
         if rn < 0.9 * best:
             best, best_it = rn, it
         elif options.stall_iterations > 0 and it - best_it >= options.stall_iterations:
@@ -141,7 +161,7 @@ def newton(
             except LinearSolveError:
                 shift *= 1e3
                 if shift > options.max_shift:
-                    return NewtonOutcome(x, False, it, history, "singular tangent")
+                    return accept.finish(x, it, "singular tangent")
                 continue
             dx = np.zeros_like(x)
             dx[free] = dx_free
@@ -155,7 +175,7 @@ def newton(
             if options.line_search == "energy" and slope >= 0.0:
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
-                    return NewtonOutcome(x, False, it, history, "no descent direction")
+                    return accept.finish(x, it, "no descent direction")
                 continue
             alpha = 1.0
             r2 = float(np.linalg.norm(r[free]))
@@ -167,7 +187,11 @@ def newton(
                 e_t, r_t, k_t, scale_t = problem.evaluate(xt, tangent=with_k, first=False)
                 r2_t = float(np.linalg.norm(r_t[free]))
                 if options.line_search == "energy":
-                    ok = e_t <= energy + 1e-4 * alpha * slope or r2_t < (1.0 - 1e-4 * alpha) * r2
+                    # the energy decides only where its predicted change stands above its round-off;
+                    # near convergence (a predicted change of ~1e-20 J on ~1 J) it is noise that accepts
+                    # every other step, whatever it does to the residual
+                    informative = -alpha * slope > ENERGY_NOISE * max(abs(energy), abs(e_t))
+                    ok = (informative and e_t <= energy + 1e-4 * alpha * slope) or r2_t < (1.0 - 1e-4 * alpha) * r2
                 else:
                     ok = r2_t < (1.0 - 1e-4 * alpha) * r2
                 if ok:
@@ -184,7 +208,7 @@ def newton(
                     continue
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
-                    return NewtonOutcome(x, False, it, history, "line search failed")
+                    return accept.finish(x, it, "line search failed")
         x = x + alpha * dx
         if alpha == 1.0:
             shift = max(shift * 0.1, 1e-14)
@@ -200,7 +224,37 @@ def newton(
                 history.append(float(np.max(np.abs(r[free]), initial=0.0)))
                 return NewtonOutcome(x, False, it, history, why)
     history.append(float(np.max(np.abs(r[free]), initial=0.0)))
-    return NewtonOutcome(x, False, options.max_iterations, history, "maximum iterations")
+    return accept.finish(x, options.max_iterations, "maximum iterations")
+
+
+class _Acceptable:
+    """The best iterate whose residual is below ``accept_rtol · F`` (see :class:`NewtonOptions`)."""
+
+    def __init__(self, history: list[float]) -> None:
+        self.history = history
+        self.x: FloatArray | None = None
+        self.rn = np.inf
+        self.it = 0
+
+    def record(self, x: FloatArray, rn: float, it: int, threshold: float) -> bool:
+        """Keep ``x`` if ``rn ≤ threshold`` and it is the best so far; whether to accept now."""
+        if rn > threshold:
+            return self.x is not None and it - self.it >= ACCEPT_STALL
+        if rn < 0.9 * self.rn:
+            self.x, self.rn, self.it = x.copy(), rn, it
+            return False
+        return it - self.it >= ACCEPT_STALL
+
+    def outcome(self, iterations: int) -> NewtonOutcome:
+        assert self.x is not None
+        self.history.append(self.rn)
+        return NewtonOutcome(self.x, True, iterations, self.history, "converged to accept_rtol")
+
+    def finish(self, x: FloatArray, iterations: int, reason: str) -> NewtonOutcome:
+        """The accepted iterate if there is one, else the failure ``reason`` at ``x``."""
+        if self.x is not None:
+            return self.outcome(iterations)
+        return NewtonOutcome(x, False, iterations, self.history, reason)
 
 
 def _shifted(k: sp.csr_matrix, shift: FloatArray) -> sp.csr_matrix:

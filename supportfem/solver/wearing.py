@@ -289,6 +289,7 @@ def solve_wearing(
     slide_fraction: float = 0.9,
     linear_solver: str = "superlu",
     rtol: float = 1e-10,
+    accept_rtol: float = 1e-6,
     intermediate_rtol: float = 1e-5,
     max_iterations: int = 60,
     coulomb_rtol: float = 1e-6,
@@ -358,6 +359,15 @@ def solve_wearing(
         ``"superlu"`` (default), ``"pardiso"``, ``"auto"`` or ``"pyamg"``.
     rtol
         Newton tolerance on the residual relative to the force scale (final load step).
+    accept_rtol
+        Where the last load step cannot get below ``rtol`` — the contact force on a triangulated
+        body carries a noise floor of ~1e-8–1e-7 N from its closest-point searches, near the
+        ``rtol`` of a torso solve (~4e-10 N) — its best state with a residual below
+        ``accept_rtol`` times the force scale is accepted once Newton stops improving on it
+        (see :class:`~supportfem.solver.newton.NewtonOptions`); ``info["final_residual"]``
+        records the relative residual reached. At ``1e-6`` an imbalance of ~4e-6 N per node
+        moves a nodal contact force of ~0.1 N by ~4e-5 relative. ``accept_rtol = rtol`` turns
+        the fallback off.
     intermediate_rtol
         Looser tolerance of the load steps before the last (they only lead the way).
     max_iterations
@@ -390,6 +400,7 @@ def solve_wearing(
     max_bisections = check_int(max_bisections, "max_bisections", low=0)
     max_iterations = check_int(max_iterations, "max_iterations", low=1)
     rtol = check_real(rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
+    accept_rtol = check_real(accept_rtol, "accept_rtol", low=rtol, high=1e-2)
     coulomb_rtol = check_real(coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
     if continuation is None:
         law_for_defaults = PenaltyContact if contact is None else contact
@@ -534,6 +545,8 @@ def solve_wearing(
 
     x = x0.ravel().copy()
     settle_residual = float("nan")
+    solved: tuple[ContactEvaluation, float] | None = None  # last converged step: (evaluation, max|r| / F)
+    last_reason = ""
     history: list[float] = []
     iterations = 0
     status = "converged"
@@ -564,11 +577,17 @@ def solve_wearing(
             # the settled (donned) state is friction's reference: solved to the final tolerance,
             # else friction locks its residual imbalance in (mirror asymmetry 2e-6 at 1e-5)
             settled = holding and len(queue) > 1 and queue[1].release >= 0.0
-            opts = options if final else replace(options, rtol=max(rtol, intermediate_rtol))
+            opts = replace(options, accept_rtol=accept_rtol) if final else replace(
+                options, rtol=max(rtol, intermediate_rtol))
             if holding:
                 opts = replace(opts, line_search="energy")
             elif held:
                 # letting go only shifts a settled equilibrium: no taut predictor (see NewtonOptions)
+                opts = replace(opts, predictor=False)
+            if 0.0 < done.contact < step.contact and (step.load, step.release) == (done.load, done.release):
+                # a later continuation step only stiffens the contact of an equilibrium: its relaxed
+                # elements are where they belong (ellipse wrap: 16 → 13 iterations at 5k triangles,
+                # 14 → 12 at 20k)
                 opts = replace(opts, predictor=False)
             ctol = coulomb_rtol if final else max(coulomb_rtol, intermediate_rtol)
             out = NewtonOutcome(x, False, 0, [], "")
@@ -626,8 +645,13 @@ def solve_wearing(
                 queue.insert(0, _Step(mid_c, mid_l, mid_r))
                 continue
             x = out.x
-            problem.evaluate(x, tangent=False, first=False)
+            _, r_step, _, f_step = problem.evaluate(x, tangent=False, first=False)
             assert problem.last is not None
+            # the equilibrium as solved; re-evaluated after the commit below, the smoothed friction
+            # law would give the slipping nodes φ(φ(r)) instead of φ(r) of their limit (~3e-4 of the
+            # force scale on the torso)
+            solved = (problem.last, float(np.max(np.abs(r_step[free]), initial=0.0)) / f_step)
+            last_reason = out.reason
             nodal.commit(x.reshape(-1, 3), problem.last)
             done = step
             queue.pop(0)
@@ -639,9 +663,11 @@ def solve_wearing(
 
     xs = x.reshape(-1, 3)
     fabric.law.energy_derivatives(kernel.cauchy_green(xs))  # warns if the final state extrapolates
-    problem.evaluate(x, tangent=False, first=False)
-    ev = problem.last
-    assert ev is not None
+    if solved is None or status == "sliding":
+        _, r_final, _, f_scale = problem.evaluate(x, tangent=False, first=False)
+        assert problem.last is not None
+        solved = (problem.last, float(np.max(np.abs(r_final[free]), initial=0.0)) / f_scale)
+    ev, final_residual = solved
     cur_area = kernel.current_node_area(xs)
     pressure = np.where(cur_area > 0, ev.normal_force / cur_area, 0.0)
     if status == "converged" and not np.any(ev.normal_force > 0.0):
@@ -677,5 +703,10 @@ def solve_wearing(
               "tangential_stiffness": kt, "linear_solver": linear_solver, "drift_limit": drift_limit,
               "donning": "held" if held else "free",
               # max |r| [N] of the settled (donned) state, friction's reference (NaN unless held)
-              "settle_residual": settle_residual},
+              "settle_residual": settle_residual,
+              # max |r| of the returned state relative to the force scale, with Coulomb's law itself
+              # (≤ rtol + round-off, or accept_rtol; with friction also ≤ coulomb_rtol of the limits)
+              "final_residual": final_residual,
+              # how the last load step ended: "converged" or "converged to accept_rtol"
+              "final_step": last_reason if status == "converged" else status},
     )
