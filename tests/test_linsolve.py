@@ -171,6 +171,36 @@ def test_pardiso_matrix_types() -> None:
         PardisoSolver(matrix_type=13)
 
 
+@needs_pardiso
+def test_pardiso_blocktime_is_set_per_call_and_restored() -> None:
+    """The OpenMP blocktime is the solver's only inside its calls: the process keeps its own
+    setting, and the results do not depend on it (to round-off)."""
+    from supportfem.solver.linsolve import _intel_openmp
+
+    a = _laplacian_2d(30)
+    b = np.ones(a.shape[0])
+    quiet, spinning = PardisoSolver(), PardisoSolver(blocktime=None)
+    x0 = quiet(a, b)
+    omp = _intel_openmp()
+    if omp is None:  # pragma: no cover - a PARDISO without Intel OpenMP: nothing to restore
+        pytest.skip("MKL does not use Intel OpenMP here")
+    before = int(omp.kmp_get_blocktime())
+    seen: list[int] = []
+    orig = quiet._call_mkl
+
+    def spy(*args: object) -> None:
+        seen.append(int(omp.kmp_get_blocktime()))
+        orig(*args)  # type: ignore[arg-type]
+
+    quiet._call_mkl = spy  # type: ignore[method-assign]
+    x1 = quiet(a, b)
+    assert seen == [0] and int(omp.kmp_get_blocktime()) == before
+    np.testing.assert_allclose(x1, x0, rtol=0.0, atol=1e-12 * np.abs(x0).max())
+    np.testing.assert_allclose(spinning(a, b), x0, rtol=0.0, atol=1e-12 * np.abs(x0).max())
+    with pytest.raises(InvalidInputError, match="blocktime"):
+        PardisoSolver(blocktime=-1)
+
+
 def _ring_strip(width: int, length: int) -> sp.csr_matrix:
     """SPD 3×3-block matrix on a triangulated strip closed into a ring (the pattern of a belt's tangent)."""
     node = np.arange(width * length).reshape(length, width)

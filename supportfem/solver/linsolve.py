@@ -35,6 +35,7 @@ singular matrix do not) raises :class:`LinearSolveError`.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import ctypes.util
 import functools
@@ -42,7 +43,7 @@ import glob
 import importlib.util
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -50,7 +51,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
-from .._validation import check_choice, check_real, fail
+from .._validation import check_choice, check_int, check_real, fail
 from ..errors import MissingDependencyError
 from ._sparse import as_canonical_csr
 from .ordering import nested_dissection_ordering
@@ -258,6 +259,33 @@ def _mkl_pardiso() -> Any:
     return fun
 
 
+def _intel_openmp() -> ctypes.CDLL | None:
+    """Intel's OpenMP runtime if it is loaded in this process (MKL's default threading layer)."""
+    try:
+        lib = ctypes.CDLL("libiomp5.so", mode=getattr(os, "RTLD_NOLOAD", 0))
+    except OSError:
+        return None
+    if not (hasattr(lib, "kmp_set_blocktime") and hasattr(lib, "kmp_get_blocktime")):
+        return None  # pragma: no cover - unusual runtimes
+    lib.kmp_get_blocktime.restype = ctypes.c_int
+    lib.kmp_set_blocktime.argtypes = [ctypes.c_int]
+    return lib
+
+
+@contextlib.contextmanager
+def _blocktime(omp: ctypes.CDLL | None, msec: int | None) -> Iterator[None]:
+    """Intel OpenMP's blocktime set to ``msec`` inside the block, restored after it."""
+    if omp is None or msec is None:
+        yield
+        return
+    old = int(omp.kmp_get_blocktime())
+    omp.kmp_set_blocktime(msec)
+    try:
+        yield
+    finally:
+        omp.kmp_set_blocktime(old)
+
+
 class PardisoSolver:
     """MKL PARDISO for the symmetric Newton matrices, the symbolic analysis reused per pattern.
 
@@ -267,6 +295,14 @@ class PardisoSolver:
         PARDISO ``mtype``: ``-2`` real symmetric indefinite (default; Bunch–Kaufman pivoting,
         pivot perturbation ``1e-8``), ``2`` symmetric positive definite (fails — and raises
         :class:`LinearSolveError` — on an indefinite matrix) or ``11`` real unsymmetric.
+    blocktime
+        Milliseconds MKL's OpenMP threads keep spinning after a PARDISO call before they sleep,
+        set for the duration of each call only (Intel OpenMP's ``kmp_set_blocktime``; the
+        runtime's own setting, 200 ms unless ``KMP_BLOCKTIME`` says otherwise, is restored after
+        it). ``0`` (default): the threads sleep at once instead of competing for the cores with
+        the single-threaded assembly that follows every solve — 20k-triangle wrap on 2 cores
+        3.26–3.43 s → 2.47–2.88 s (three runs each, same machine, same results). ``None`` leaves
+        the runtime alone; so does a PARDISO not linked to Intel OpenMP.
 
     Notes
     -----
@@ -278,11 +314,15 @@ class PardisoSolver:
     The MKL memory is released when the pattern changes and when the solver is deleted.
     """
 
-    def __init__(self, *, matrix_type: int = -2) -> None:
+    def __init__(self, *, matrix_type: int = -2, blocktime: int | None = 0) -> None:
         if matrix_type not in (-2, 2, 11):
             raise fail("matrix_type", "-2, 2 or 11", matrix_type)
         self.matrix_type = int(matrix_type)
+        self.blocktime = None if blocktime is None else check_int(blocktime, "blocktime", low=0)
         self._fun = _mkl_pardiso()
+        # MKL loads its threading layer at its first parallel call: looked up again until found
+        self._omp: ctypes.CDLL | None = None
+        self._omp_lookups = 0 if self.blocktime is not None else 3
         self._pt = np.zeros(64, dtype=np.int64)
         iparm = np.zeros(64, dtype=np.int32)
         iparm[0] = 1  # explicit parameters
@@ -314,10 +354,20 @@ class PardisoSolver:
         return int(self._iparm[13])
 
     def _call(self, phase: int, data: FloatArray, b: FloatArray, x: FloatArray) -> int:
-        assert self._indptr is not None and self._indices is not None
-        i32 = ctypes.POINTER(ctypes.c_int32)
+        assert self._indptr is not None
         error = ctypes.c_int32(0)
         n = len(self._indptr) - 1
+        if self._omp is None and self._omp_lookups < 3:
+            self._omp_lookups += 1
+            self._omp = _intel_openmp()
+        with _blocktime(self._omp, self.blocktime):
+            self._call_mkl(phase, n, data, b, x, error)
+        return int(error.value)
+
+    def _call_mkl(self, phase: int, n: int, data: FloatArray, b: FloatArray, x: FloatArray,
+                  error: ctypes.c_int32) -> None:
+        assert self._indptr is not None and self._indices is not None
+        i32 = ctypes.POINTER(ctypes.c_int32)
         self._fun(
             self._pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
             ctypes.byref(ctypes.c_int32(1)),  # maxfct
@@ -336,7 +386,6 @@ class PardisoSolver:
             x.ctypes.data,
             ctypes.byref(error),
         )
-        return int(error.value)
 
     def release(self) -> None:
         """Free PARDISO's internal memory (phase −1); the next call analyses again."""
