@@ -301,8 +301,9 @@ class PardisoSolver:
         runtime's own setting, 200 ms unless ``KMP_BLOCKTIME`` says otherwise, is restored after
         it). ``0`` (default): the threads sleep at once instead of competing for the cores with
         the single-threaded assembly that follows every solve — 20k-triangle wrap on 2 cores
-        3.26–3.43 s → 2.47–2.88 s (three runs each, same machine, same results). ``None`` leaves
-        the runtime alone; so does a PARDISO not linked to Intel OpenMP.
+        2.84–3.42 s → 2.26–2.82 s (three runs each in separate processes, same results; 5k
+        unchanged). ``None`` leaves the runtime alone; so does a PARDISO not linked to Intel
+        OpenMP.
 
     Notes
     -----
