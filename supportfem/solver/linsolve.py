@@ -323,7 +323,7 @@ class PardisoSolver:
         self._fun = _mkl_pardiso()
         # MKL loads its threading layer at its first parallel call: looked up again until found
         self._omp: ctypes.CDLL | None = None
-        self._omp_lookups = 0 if self.blocktime is not None else 3
+        self._omp_lookups = 0
         self._pt = np.zeros(64, dtype=np.int64)
         iparm = np.zeros(64, dtype=np.int32)
         iparm[0] = 1  # explicit parameters
@@ -358,7 +358,7 @@ class PardisoSolver:
         assert self._indptr is not None
         error = ctypes.c_int32(0)
         n = len(self._indptr) - 1
-        if self._omp is None and self._omp_lookups < 3:
+        if self.blocktime is not None and self._omp is None and self._omp_lookups < 3:
             self._omp_lookups += 1
             self._omp = _intel_openmp()
         with _blocktime(self._omp, self.blocktime):
