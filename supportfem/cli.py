@@ -22,7 +22,9 @@ __all__ = ["QUICK", "main"]
 QUICK = {"element_size": 0.025, "resolution": 0.01}
 """The ``--quick`` setting: belt elements of 2.5 cm on a torso meshed at 1 cm (CI, smoke tests)."""
 
-_DEFAULT = {"element_size": 0.01, "resolution": 0.0025}
+_DEFAULT = {"element_size": 0.015, "resolution": 0.005}
+"""The default setting: belt elements of 1.5 cm on a torso meshed at 5 mm, the coarsest whose metrics (means over
+the 16 solves) lie within 2.5 % of those at 1.25 cm / 2.5 mm (see docs/comparison.md, "Mesh convergence")."""
 _POSTURES = ("standing", "walking", "turning", "sitting")
 _SCHEMES = ("uniform", "front_enhanced", "three_zone", "gradient")
 

@@ -146,7 +146,7 @@ def compare_schemes(
     designs: Any = None,
     postures: Any = DEFAULT_POSTURES,
     *,
-    element_size: float = 0.01,
+    element_size: float = 0.015,
     friction: float | None = None,
     executor: Executor | str | None = None,
     out_dir: str | Path | None = None,
@@ -156,7 +156,7 @@ def compare_schemes(
     progress: ProgressCallback | None = None,
     params: ComfortParameters = DEFAULT,
     zones: bool = True,
-    torso_resolution: float = 0.0025,
+    torso_resolution: float = 0.005,
     solve: SolveFunction | None = None,
     solve_options: Mapping[str, Any] | None = None,
 ) -> ComparisonTable:
@@ -175,7 +175,9 @@ def compare_schemes(
         Posture names / :class:`PostureState` objects, a mapping ``label -> posture``, or ``None``
         (the body as given; required for bodies without ``posed``). Default :data:`DEFAULT_POSTURES`.
     element_size
-        Belt element size [m].
+        Belt element size [m]. The default 1.5 cm (with ``torso_resolution`` 5 mm) is the coarsest
+        setting whose metrics lie within 2.5 % of those at 1.25 cm / 2.5 mm on the 30-week torso
+        (``docs/comparison.md``, "Mesh convergence").
     friction
         Belt–skin Coulomb coefficient (default: the fabric's).
     executor

@@ -5,8 +5,9 @@ finds the equilibrium of the compression-free membrane in frictional contact wit
 by Newton's method (:mod:`.newton`) over a sequence of load steps:
 
 1. **donning** (closed bands, ``donning="held"``): the band is held at its placement height
-   — the middle node of every pattern column by a stiff spring along ``vertical`` — and
-   settles around the body without friction, with the contact law stiffened through
+   — the mean height of every pattern column along ``vertical``, by a stiff penalty whose force
+   is a uniform traction over the column (:class:`_Hold`) — and settles around the body without
+   friction, with the contact law stiffened through
    ``continuation`` (a stiff penalty at once fails for a band laid on the surface with no
    pressure yet; the soft-tissue law needs no continuation);
 2. **letting go**: friction is switched on with the settled state as its reference and the
@@ -95,25 +96,58 @@ ProgressCallback = Callable[[str, dict[str, Any]], None]
 
 
 class _Hold:
-    """Springs holding ``nodes`` along ``direction`` at ``anchor`` (the wearer's hands at donning).
+    """The wearer's hands at donning: the mean height of every pattern column held at its placement.
 
-    Energy ``½ Σ k_i ((x_i − a_i)·d)²``: only the motion along ``d`` is held, the band is free to
-    settle around the body and to contract across its width.
+    Column ``c`` (the nodes ``J_c`` of one pattern coordinate ``u``) has the area-weighted mean
+    height ``s_c = Σ_{j∈J_c} w_j (x_j − a_j)·d`` with ``w_j = A_j / Σ_{J_c} A``, held by the energy
+    ``½ Σ_c K_c s_c²`` with ``K_c = k_h Σ_{J_c} A`` (``k_h`` [Pa/m] per unit area). The holding force
+    ``f_j = −K_c s_c w_j d`` is a *uniform traction* over the column, so the hold is a smooth load,
+    as a hand spread over the band is: holding one node per column instead is a line load along
+    the band's midline, whose contact pressure is a ridge that grows under refinement and that
+    friction locks in when the band is let go (on a cone: peak 568 → 791 → 839 Pa at 10 / 5 /
+    2.5 mm elements against 416 → 412 → 412 Pa with this hold; on the torso at 1 cm every peak of
+    the comparison sat on it, 4.0–5.7 kPa over 1.0–1.7 kPa at the neighbouring nodes). Only the
+    column's mean is held: the band is free to slide around the body, to contract across its
+    width and to tilt.
+
+    The tangent ``Σ_c K_c (w_c ⊗ d)(w_c ⊗ d)ᵀ`` is constant (the hold is linear in ``x``): it couples
+    the nodes of a column densely and is added to the membrane tangent as one sparse matrix.
     """
 
-    def __init__(self, nodes: NDArray[np.int64], direction: FloatArray, anchor: FloatArray,
-                 stiffness: FloatArray) -> None:
-        self.nodes = nodes
+    def __init__(self, columns: NDArray[np.int64], area: FloatArray, direction: FloatArray, x0: FloatArray,
+                 stiffness: float) -> None:
+        ncol = int(columns.max()) + 1
+        col_area = np.bincount(columns, weights=area, minlength=ncol)
+        self.columns = columns
+        self.w = area / col_area[columns]
         self.d = direction
-        self.anchor = anchor
-        self.k = stiffness
-        self.blocks = stiffness[:, None, None] * np.outer(direction, direction)[None]  # (k, 3, 3) tangent blocks
+        self.k = stiffness * col_area  # (ncol,) K_c [N/m]
+        self.anchor = np.bincount(columns, weights=self.w * (x0 @ direction), minlength=ncol)
+        n = len(columns)
+        order = np.argsort(columns, kind="stable")
+        starts = np.searchsorted(columns[order], np.arange(ncol + 1))
+        rows, cols, vals = [], [], []
+        dd = np.outer(direction, direction)
+        for c in range(ncol):
+            nodes = order[starts[c]:starts[c + 1]]
+            g = self.w[nodes]
+            block = self.k[c] * np.einsum("i,j,ab->iajb", g, g, dd).reshape(3 * len(nodes), 3 * len(nodes))
+            dofs = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
+            rows.append(np.repeat(dofs, len(dofs)))
+            cols.append(np.tile(dofs, len(dofs)))
+            vals.append(block.ravel())
+        self.matrix = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                                    shape=(3 * n, 3 * n))
+
+    def mean_offsets(self, x: FloatArray) -> FloatArray:
+        """(ncol,) ``s_c`` [m]: each column's mean height along ``d`` above its placement."""
+        mean = np.bincount(self.columns, weights=self.w * (x @ self.d), minlength=len(self.k))
+        return np.asarray(mean - self.anchor, dtype=np.float64)
 
     def forces(self, x: FloatArray) -> tuple[float, FloatArray]:
-        """Energy [J] and (n_nodes, 3) forces [N] of the springs on the band at positions ``x``."""
-        s = (x[self.nodes] - self.anchor) @ self.d
-        f = np.zeros_like(x)
-        f[self.nodes] = -(self.k * s)[:, None] * self.d[None, :]
+        """Energy [J] and (n_nodes, 3) forces [N] of the hold on the band at positions ``x``."""
+        s = self.mean_offsets(x)
+        f = -(self.k[self.columns] * s[self.columns] * self.w)[:, None] * self.d[None, :]
         return 0.5 * float(np.sum(self.k * s * s)), f
 
 
@@ -147,32 +181,25 @@ class _Problem:
             k = m.tangent  # fresh from the kernel: the node blocks go into its data in place
             self.kernel.add_node_blocks(k, c.tangent_blocks)
             if self.hold is not None:
-                self.kernel.add_node_blocks(k, self.hold.blocks, self.hold.nodes)
+                k = (k + self.hold.matrix).tocsr()
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
         return energy, r, k, scale
 
 
-def midline_nodes(points: FloatArray, triangles: NDArray[np.int64]) -> NDArray[np.int64]:
-    """One node per column of the pattern: the node nearest the middle of the column's width.
+def pattern_columns(points: FloatArray, triangles: NDArray[np.int64]) -> NDArray[np.int64]:
+    """(n,) column index of every node of a pattern mesh, numbered along ``u`` from 0.
 
     Columns are the distinct ``u`` of a structured (mapped) pattern mesh, else bins of the median
     edge length along ``u``. ``points`` (n, 2) pattern coordinates [m], ``triangles`` (m, 3).
     """
-    u, v = points[:, 0], points[:, 1]
-    col = np.unique(np.round(u, 9), return_inverse=True)[1]
+    u = points[:, 0]
+    col = np.unique(np.round(u, 9), return_inverse=True)[1].ravel()
     if col.max() + 1 > 0.5 * len(u):  # unstructured: bin by the typical edge length
         e = points[triangles[:, [1, 2, 0]]] - points[triangles]
         h = float(np.median(np.linalg.norm(e, axis=2)))
         col = np.floor((u - u.min()) / h).astype(np.int64)
-    ncol = int(col.max()) + 1
-    vmin = np.full(ncol, np.inf)
-    vmax = np.full(ncol, -np.inf)
-    np.minimum.at(vmin, col, v)
-    np.maximum.at(vmax, col, v)
-    off = np.abs(v - 0.5 * (vmin + vmax)[col])
-    order = np.lexsort((off, col))
-    first = np.concatenate([[True], np.diff(col[order]) != 0])
-    return np.asarray(np.sort(order[first]), dtype=np.int64)
+        col = np.unique(col, return_inverse=True)[1].ravel()  # no empty bins
+    return np.asarray(col, dtype=np.int64)
 
 
 def _newton_or_proximal(
@@ -190,7 +217,7 @@ def _newton_or_proximal(
 def _coulomb_fixed_point(
     problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
-    anderson: int = 4,
+    anderson: int = 0,
 ) -> NewtonOutcome:
     """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
 
@@ -203,6 +230,16 @@ def _coulomb_fixed_point(
     on the torso with most of the contact zone slipping.) If the fixed point fails or reports
     sliding, the step is retried from its start by Newton on the Coulomb residual itself (residual
     line search), which then decides.
+
+    ``anderson`` > 0 extrapolates the limits from that many previous updates
+    (:class:`~.anderson.AndersonAcceleration`). It is off: with the column hold the last release
+    step of the belt on the torso leaves ~2/3 of the contact nodes at the Coulomb limit, and the
+    extrapolated limits (no state has them) led the inexact inner solves to asymmetric stationary
+    states of the symmetric uniform/standing problem (2.7 mm off mirror symmetry, with negative
+    curvature of the frozen-limit energy there) that Newton could only stall at and accept; the
+    plain fixed point converges to the symmetric state there at the same cost (``--quick``
+    comparison: 2306 against 2276 Newton iterations over the 16 solves). It is no cure at 1.5 cm
+    elements, where one of the four standing solves still ends asymmetric with either setting.
     """
     contact = problem.contact
     if contact.friction <= 0.0:
@@ -335,8 +372,9 @@ def solve_wearing(
         tissue needs none: ``(1,)``), else ``(1e-2, 1e-1, 1)``.
     donning
         How a closed band is put on. ``"held"`` (default): the wearer holds the band at its
-        placement height while it settles around the body — the middle node of every pattern
-        column is held along ``vertical`` by a stiff spring and friction is off — then lets go:
+        placement height while it settles around the body — the mean height of every pattern
+        column along ``vertical`` is held by a stiff penalty (a uniform traction over the column,
+        no line or point load) and friction is off — then lets go:
         friction is switched on with the settled state as its reference, and the holding forces
         are ramped down to zero in ``load_steps`` steps, so friction takes over the share of the
         load it can (a band it cannot hold is reported as ``"sliding"``). ``"free"``: friction acts
@@ -525,8 +563,7 @@ def solve_wearing(
         lramp = ramp if has_loads else [1.0]
         steps += [_Step(c, lramp[0], 1.0) for c in cont] + [_Step(1.0, r, 1.0) for r in lramp[1:]]
 
-    hold_nodes = midline_nodes(pattern.points, pattern.triangles) if held else np.zeros(0, dtype=np.int64)
-    hold_k = k_pen * kernel.node_area[hold_nodes]
+    columns = pattern_columns(pattern.points, pattern.triangles) if held else np.zeros(0, dtype=np.int64)
     f_hold = np.zeros(3 * n)
     reference = x0.copy()  # positions the drift is measured from (the donned state once released)
 
@@ -562,7 +599,7 @@ def solve_wearing(
             step = queue[0]
             holding = step.release < 0.0
             if holding and problem.hold is None:
-                problem.hold = _Hold(hold_nodes, up, x0[hold_nodes].copy(), hold_k)
+                problem.hold = _Hold(columns, kernel.node_area, up, x0, k_pen)
             if not holding and problem.hold is not None:
                 # let go: the hands' forces become dead loads that are ramped down to zero
                 _, f_h = problem.hold.forces(x.reshape(-1, 3))

@@ -69,7 +69,7 @@ def test_band_on_cone_sticks_or_slides(tan_beta: float, mu: float) -> None:
     if tan_beta < mu:
         assert res.status == "converged"
         # axial drift since the band was put on (donned: settled while held at its height, then let
-        # go); the frictionless settle itself lifts the lower half of the band (8 mm on the mean)
+        # go); the frictionless settle itself moves the band, so the drift is measured from there
         drift = float(np.mean(res.positions[:, 2] - res.donned_positions[:, 2]))
         assert abs(drift) < 2e-3
     else:
