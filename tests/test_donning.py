@@ -45,7 +45,7 @@ def test_column_hold_is_a_uniform_traction_with_a_consistent_tangent() -> None:
     x0 = rng.normal(size=(len(pm.points), 3)) * 0.01
     hold = _Hold(pattern_columns(pm.points, pm.triangles), area, d, x0, 1e5)
     x = x0 + rng.normal(size=x0.shape) * 1e-3
-    e, f = hold.forces(x)
+    _, f = hold.forces(x)
     step = 1e-7
     for i in rng.choice(x.size, 12, replace=False):
         xp, xm = x.ravel().copy(), x.ravel().copy()
