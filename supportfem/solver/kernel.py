@@ -279,8 +279,9 @@ class MembraneKernel:
         """Add (m, 3, 3) ``blocks`` to the diagonal node blocks of ``nodes`` (default: all) of ``k`` in place.
 
         ``k`` must have the kernel's sparsity pattern (a matrix from :meth:`assemble`); the node
-        blocks of the contact and donning-hold tangents go straight into its data instead of a
-        sparse matrix sum (which rebuilds the pattern).
+        blocks of the contact tangent go straight into its data instead of a sparse matrix sum
+        (which rebuilds the pattern). The donning hold, which couples the nodes of a pattern
+        column, is added as a sparse matrix instead.
         """
         if self._diag_block_pos is None:
             rows = np.repeat(np.arange(self.n_dofs), np.diff(self._indptr))
