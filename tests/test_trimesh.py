@@ -568,3 +568,34 @@ def test_normal_is_continuous_across_a_convex_edge_for_points_inside() -> None:
     # patches meet at the edge with a crease of second order in the facet angle: 2.2e-3 here)
     assert abs(q.gap[0] - q.gap[2]) < 1e-18
     assert abs(q.gap[0] - q.gap[1]) < 3e-3 * 1e-9
+
+
+def test_smoothed_query_does_not_depend_on_which_face_of_an_edge_the_search_returns(
+    ellipsoid: TriangulatedBody,
+) -> None:
+    """A point whose flat closest point is on an edge is equally close to both faces; which one
+    the search returns depends on its start (the hint). The smoothed gap and normal must not: the
+    foot is taken on the patch that holds it. (Before, the foot on the other face's extrapolated
+    patch moved the gap by up to 1.8e-5 m on the torso, and the contact force of a belt node at a
+    fixed position changed from one evaluation to the next.)"""
+    rng = np.random.default_rng(7)
+    body = ellipsoid
+    topo = body.topology
+    f = rng.integers(0, body.n_triangles, 4000)
+    k = rng.integers(0, 3, len(f))
+    g = topo.neighbors[f, k]
+    tri = body.triangles[f]
+    a = body.vertices[tri[np.arange(len(f)), (k + 1) % 3]]
+    c = body.vertices[tri[np.arange(len(f)), (k + 2) % 3]]
+    bis = body.face_normals[f] + body.face_normals[g]
+    bis /= np.linalg.norm(bis, axis=1)[:, None]
+    # on the bisector of the edge, from 2 mm inside (an indented belt node) to 2 mm outside
+    x = a + rng.uniform(0.1, 0.9, (len(f), 1)) * (c - a) + bis * rng.uniform(-2e-3, 2e-3, (len(f), 1))
+    q_f, q_g, q_cold = body.query(x, hint=f), body.query(x, hint=g), body.query(x)
+    flat_f, flat_g = body.closest_facets(x, hint=f), body.closest_facets(x, hint=g)
+    assert np.count_nonzero(flat_f.face != flat_g.face) > 100  # the ties are there
+    for q in (q_g, q_cold):
+        # round-off of the foot's Newton solve (|F| ≤ 1e-14 of the face size)
+        assert np.max(np.abs(q.gap - q_f.gap)) < 1e-14
+        assert np.max(np.abs(q.normal - q_f.normal)) < 1e-12
+        assert np.max(np.abs(q.closest - q_f.closest)) < 1e-14

@@ -24,6 +24,28 @@ IntArray = NDArray[np.int64]
 Triple = tuple[FloatArray, FloatArray, FloatArray]
 
 
+#: barycentric tolerance below which a foot lies outside its face (the patch of the face across
+#: that edge is tried instead); on the edge itself both patches give the same foot
+_OUTSIDE = 1e-9
+
+#: how often a foot may move on to a neighbouring patch (a foot near a vertex may need two moves)
+_PATCH_MOVES = 3
+
+
+def _foot_on(
+    x: FloatArray, face: IntArray, b1: FloatArray, b2: FloatArray, arrays: Triple, triangles: IntArray,
+    alpha: float, iterations: int,
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray, Triple, tuple[FloatArray, FloatArray]]:
+    """:func:`phong_foot` of ``x`` (3, n) on the patches of ``face`` (n,), from ``(b1, b2)``."""
+    vt, cnt, bgt = arrays
+    tri = triangles[face]
+    corners = (np.take(vt, tri[:, 0], axis=1), np.take(vt, tri[:, 1], axis=1), np.take(vt, tri[:, 2], axis=1))
+    normals = (np.take(cnt[0], face, axis=1), np.take(cnt[1], face, axis=1), np.take(cnt[2], face, axis=1))
+    grads = (np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1))
+    gap, nrm, mlen, bary, dndx = phong_foot(x, corners, normals, grads, b1, b2, alpha, iterations)
+    return gap, nrm, mlen, bary, dndx, normals, grads
+
+
 def smooth_query(
     x: FloatArray,
     hit: FacetHit,
@@ -32,25 +54,59 @@ def smooth_query(
     alpha: float,
     iterations: int,
     curvature: bool,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None, FloatArray]:
+    neighbors: IntArray | None = None,
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None, FloatArray, IntArray]:
     """Smoothed gap, normal, foot and Hessian at the flat closest points ``hit`` of ``x`` (3, n).
 
     ``arrays`` are the coordinate-major vertices (3, n_vertices), corner normals
     (3 corners, 3, m) and barycentric gradients (3, 3, m) [1/m]. Returns ``gap`` (n,) [m],
-    ``normal`` (n, 3), ``closest`` (n, 3) [m], ``hessian`` (n, 3, 3) [1/m] or ``None`` and the
-    barycentric coordinates (n, 3) of the foot.
+    ``normal`` (n, 3), ``closest`` (n, 3) [m], ``hessian`` (n, 3, 3) [1/m] or ``None``, the
+    barycentric coordinates (n, 3) of the foot and the face (n,) whose patch holds it.
+
+    With ``neighbors`` (m, 3) (the face across the edge opposite each corner), a foot that falls
+    outside the face it was computed on is recomputed on the patch across that edge and kept if
+    it lies further inside. The answer is then that of the patch which holds the foot, whichever
+    face of an edge the flat search returned: a point whose flat closest point is *on* an edge is
+    equally close to both faces, and which one the search returns depends on where it started
+    (the faces of the previous call). The extrapolated patch of the other face gave a gap up to
+    1.8·10⁻⁵ m different on the torso (median 10⁻¹⁰ m) — a force that changed with the search
+    history at a fixed position, which stalled the Coulomb fixed point of a torso solve (limits
+    changing by 3–7·10⁻⁶ between two evaluations at the same state).
     """
-    vt, cnt, bgt = arrays
-    face = hit.face
-    tri = triangles[face]
-    v0, v1, v2 = (np.take(vt, tri[:, k], axis=1) for k in range(3))
-    n0, n1, n2 = (np.take(cnt[k], face, axis=1) for k in range(3))
-    g1, g2 = np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1)
+    vt, _, bgt = arrays
+    face = np.array(hit.face, dtype=np.int64)
     b1 = np.ascontiguousarray(hit.barycentric[:, 1])
     b2 = np.ascontiguousarray(hit.barycentric[:, 2])
-    gap, nrm, mlen, (b0, b1, b2), dndx = phong_foot(
-        x, (v0, v1, v2), (n0, n1, n2), (g1, g2), b1, b2, alpha, iterations
-    )
+    gap, nrm, mlen, (b0, b1, b2), dndx, normals, grads = _foot_on(x, face, b1, b2, arrays, triangles, alpha,
+                                                                  iterations)
+    if neighbors is not None:
+        for _ in range(_PATCH_MOVES):
+            bs = np.stack([b0, b1, b2])
+            low = np.argmin(bs, axis=0)
+            bmin = bs[low, np.arange(len(face))]
+            across = neighbors[face, low]
+            sel = np.flatnonzero((bmin < -_OUTSIDE) & (across >= 0))
+            if len(sel) == 0:
+                break
+            f2 = across[sel]
+            xs = np.ascontiguousarray(x[:, sel])
+            v0 = np.take(vt, triangles[f2, 0], axis=1)
+            # start from the flat projection of x on the neighbouring face
+            s1 = _dot(np.take(bgt[1], f2, axis=1), xs - v0)
+            s2 = _dot(np.take(bgt[2], f2, axis=1), xs - v0)
+            g_, n_, m_, (c0, c1, c2), d_, nn_, gg_ = _foot_on(xs, f2, s1, s2, arrays, triangles, alpha, iterations)
+            better = np.minimum(np.minimum(c0, c1), c2) > bmin[sel]
+            if not np.any(better):
+                break
+            idx, keep = sel[better], better
+            face[idx] = f2[keep]
+            gap[idx], mlen[idx], dndx[idx] = g_[keep], m_[keep], d_[keep]
+            nrm[:, idx] = n_[:, keep]
+            b0[idx], b1[idx], b2[idx] = c0[keep], c1[keep], c2[keep]
+            for full, part in zip((*normals, *grads), (*nn_, *gg_), strict=True):
+                full[:, idx] = part[:, keep]
+    n0, n1, n2 = normals
+    g1, g2 = grads
     bary = np.clip(np.stack([b0, b1, b2], axis=1), 0.0, None)
     bary /= bary.sum(axis=1, keepdims=True)
     closest = np.ascontiguousarray((x - gap * nrm).T)
@@ -64,7 +120,7 @@ def smooth_query(
             sel = np.flatnonzero(bad)
             hess[sel] = distance_hessian(nrm[:, sel], mlen[sel], (n0[:, sel], n1[:, sel], n2[:, sel]),
                                          (g1[:, sel], g2[:, sel]), gap[sel])
-    return gap, np.ascontiguousarray(nrm.T), closest, hess, bary
+    return gap, np.ascontiguousarray(nrm.T), closest, hess, bary, face
 
 
 def barycentric_gradients(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:

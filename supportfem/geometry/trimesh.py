@@ -277,15 +277,16 @@ class TriangulatedBody:
         """
         hit = self.closest_facets(points, hint=hint)
         x = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3).T)
-        gap, nrm, closest, hess, bary = smooth_query(
-            x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature
+        gap, nrm, closest, hess, bary, face = smooth_query(
+            x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
+            self.topology.neighbors,
         )
         return SurfaceQuery(
             gap=gap,
             normal=nrm,
             closest=closest,
             hessian=hess,
-            face=hit.face,
+            face=face,
             barycentric=bary,
         )
 
