@@ -70,6 +70,8 @@ def test_element_size_larger_than_width() -> None:
         ({"continuation": (0.1, 0.5)}, "continuation"),
         ({"linear_solver": "magic"}, "linear_solver"),
         ({"accept_rtol": 1e-12}, "accept_rtol"),
+        ({"trust_radius": 0.0}, "trust_radius"),
+        ({"trust_radius": float("nan")}, "trust_radius"),
     ],
 )
 def test_bad_solver_arguments(kwargs: dict[str, object], name: str) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import supportfem as sf
-from supportfem.solver.wearing import pattern_columns
+from supportfem.solver.hold import pattern_columns
 
 FABRIC = sf.Fabric.isotropic(
     sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0]), poisson=0.3
@@ -36,14 +36,14 @@ def test_pattern_columns_number_the_distinct_u() -> None:
 def test_column_hold_is_a_uniform_traction_with_a_consistent_tangent() -> None:
     """The hold's force is −∇ of its energy, its matrix the exact (constant) Hessian, and within a
     column the force per unit area is the same at every node (a uniform traction, no line load)."""
-    from supportfem.solver.wearing import _Hold
+    from supportfem.solver.hold import ColumnHold
 
     pm = sf.Band(length=0.3, width=0.05).mesh(0.01)
     rng = np.random.default_rng(0)
     area = rng.uniform(0.5, 1.5, len(pm.points)) * 1e-4
     d = np.array([0.0, 0.6, 0.8])
     x0 = rng.normal(size=(len(pm.points), 3)) * 0.01
-    hold = _Hold(pattern_columns(pm.points, pm.triangles), area, d, x0, 1e5)
+    hold = ColumnHold(pattern_columns(pm.points, pm.triangles), area, d, x0, 1e5)
     x = x0 + rng.normal(size=x0.shape) * 1e-3
     _, f = hold.forces(x)
     step = 1e-7

@@ -157,3 +157,35 @@ def test_newton_accepts_the_best_iterate_above_a_noise_floor() -> None:
     assert out.history[-1] <= 1e-6
     strict = newton(_NoiseFloor(), np.full(3, 2.0), options=NewtonOptions(rtol=1e-13), **kw)
     assert not strict.converged and strict.reason == "maximum iterations"
+
+
+class _Springs:
+    """Two nodes on springs to ``a``: ``E = ½ k Σ |x − a|²`` (a quadratic: one Newton step from anywhere)."""
+
+    def __init__(self) -> None:
+        self.a = np.array([0.30, -0.10, 0.05, -0.20, 0.40, 0.10])
+        self.points: list[np.ndarray] = []
+
+    def evaluate(self, x: np.ndarray, *, tangent: bool, first: bool) -> Eval:
+        self.points.append(x.copy())
+        d = x - self.a
+        return 0.5 * 50.0 * float(d @ d), 50.0 * d, 50.0 * sp.identity(6, format="csr") if tangent else None, 1.0
+
+
+def test_trust_radius_bounds_every_nodal_step() -> None:
+    """With ``max_step`` no evaluated point moves any node further than the radius from the iterate
+    it was tried from, and Newton still ends at the exact minimum; without it one full step of
+    0.46 m (node 2) solves the quadratic."""
+    kw = {"free": np.ones(6, dtype=bool), "mass": np.ones(6), "solve": get_linear_solver("superlu")}
+    free_run = _Springs()
+    out = newton(free_run, np.zeros(6), options=NewtonOptions(rtol=1e-12), **kw)
+    assert out.converged and out.iterations <= 2  # the initial shift (1e-8) leaves a 1e-8 remainder
+    bounded = _Springs()
+    out = newton(bounded, np.zeros(6), options=NewtonOptions(rtol=1e-12, max_step=0.05, max_iterations=200), **kw)
+    assert out.converged, out.reason
+    np.testing.assert_allclose(out.x, bounded.a, rtol=0.0, atol=1e-12)
+    assert out.iterations >= 10  # 0.46 m in steps of at most 0.05 m
+    pts = bounded.points
+    for j in range(1, len(pts)):
+        nearest = min(float(np.max(np.linalg.norm((pts[j] - p).reshape(-1, 3), axis=1))) for p in pts[:j])
+        assert nearest <= 0.05 * (1.0 + 1e-12)

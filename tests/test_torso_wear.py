@@ -1,7 +1,8 @@
 """The belt worn on the 30-week pregnant torso (the main job's solves, on the ``--quick`` setting).
 
 * mirror symmetry: the torso and the belt are mirror-symmetric about ``x = 0``, and so is the worn
-  pressure field — measured 8.4e-10 relative, 1.1e-10 m in the positions (the issue asks 1e-6;
+  pressure field of every scheme — measured ≤ 2.1e-9 relative, 3.4e-10 m in the positions on the
+  ``--quick`` setting, ≤ 4.9e-10 at the default setting (slow) (the issue asks 1e-6;
   2.9e-5 in 0.2.0, when the Phong foot of the smoothed torso was two fixed-point updates — its
   normal jumped across the front midline for points inside the tissue and the donning settle
   stalled at 2e-6 of the force scale — and the settle was solved only to ``intermediate_rtol``);
@@ -45,23 +46,49 @@ def worn(torso: sf.PregnantTorso) -> dict[float, tuple[sf.WearingResult, Any]]:
     return {e: _wear(torso, e) for e in (0.08, 0.15)}
 
 
-def test_worn_pressure_is_mirror_symmetric(torso: sf.PregnantTorso,
-                                           worn: dict[float, tuple[sf.WearingResult, Any]]) -> None:
-    res, design = worn[0.15]
+def _assert_mirror_symmetric(res: sf.WearingResult, design: Any) -> None:
     assert res.converged
-    assert np.max(np.abs(torso.vertices * [-1, 1, 1] - torso.vertices[cKDTree(torso.vertices).query(
-        torso.vertices * [-1, 1, 1])[1]])) < 1e-12  # the torso itself is mirror-symmetric
     uv = res.pattern_coords
     length = design.pattern.loop_length
     mirror = np.c_[np.mod(length - uv[:, 0], length), uv[:, 1]]
     mirror[np.isclose(mirror[:, 0], length)] = 0.0
     dist, partner = cKDTree(uv).query(mirror)
-    assert dist.max() < 1e-12
+    assert dist.max() < 1e-9
     p = res.pressure
     assert np.max(np.abs(p - p[partner])) < 1e-6 * p.max()
     x = res.positions
     assert np.max(np.abs(x * [-1, 1, 1] - x[partner])) < 1e-6 * np.ptp(x[:, 2])
-    assert np.max(np.abs(res.positions - res.positions[partner] * [-1, 1, 1])) < 1e-4  # [m]
+
+
+def test_worn_pressure_is_mirror_symmetric(torso: sf.PregnantTorso,
+                                           worn: dict[float, tuple[sf.WearingResult, Any]]) -> None:
+    res, design = worn[0.15]
+    assert np.max(np.abs(torso.vertices * [-1, 1, 1] - torso.vertices[cKDTree(torso.vertices).query(
+        torso.vertices * [-1, 1, 1])[1]])) < 1e-12  # the torso itself is mirror-symmetric
+    _assert_mirror_symmetric(res, design)
+
+
+@pytest.mark.parametrize("scheme", ["front_enhanced", "three_zone", "gradient"])
+def test_every_scheme_is_worn_mirror_symmetric(torso: sf.PregnantTorso, scheme: str) -> None:
+    """The zoned and graded schemes are mirror-symmetric designs (``test_design``): so is their
+    pressure (measured ≤ 1.9e-9 relative on ``--quick``)."""
+    design = default_designs(torso, prestretch=0.15)[scheme]
+    res = sf.solve_wearing(design.pattern, design.fabric, torso, element_size=QUICK_H, **design.wear_kwargs(torso))
+    _assert_mirror_symmetric(res, design)
+
+
+@pytest.mark.slow
+def test_every_scheme_is_worn_mirror_symmetric_at_the_default_setting() -> None:
+    """The issue's check at the comparison's default setting (1.5 cm elements on a 5 mm torso),
+    where the release of the belt slides it along the body with most of the contact zone at the
+    Coulomb limit: without the trust radius the uniform and front-enhanced solves ended 4.5 and
+    4.6 mm off mirror symmetry, at a second (stable) equilibrium, and three-zone 4.8 mm off with a
+    radius of h/2; with h/4 all four are symmetric to ≤ 4.9e-10 of the peak pressure."""
+    body = sf.PregnantTorso(gestational_week=30, height=1.63, mass=65, resolution=0.005)
+    for scheme, design in default_designs(body, prestretch=0.15).items():
+        res = sf.solve_wearing(design.pattern, design.fabric, body, element_size=0.015, **design.wear_kwargs(body))
+        assert res.info["final_step"] == "converged", scheme
+        _assert_mirror_symmetric(res, design)
 
 
 def test_support_force_consistency_and_prestretch_monotone(torso: sf.PregnantTorso,

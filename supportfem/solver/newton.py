@@ -85,6 +85,13 @@ class NewtonOptions:
         line search — returns the best iterate below it as converged (reason
         ``"converged to accept_rtol"``) instead of failing. For residuals that have a noise floor
         above ``rtol · F`` (contact on a triangulated body).
+    max_step
+        If set: a trust radius [m] on the nodal step. A Newton step that would move a node (three
+        consecutive dofs) further than this is re-solved with a ten times larger shift — a
+        Levenberg–Marquardt trust region in the mass metric — until it does not, or the shift
+        reaches ``max_shift``. For problems with nearly free modes far from the solution (a belt
+        sliding along the body), whose plain Newton steps run along those modes for many element
+        sizes.
     """
 
     rtol: float = 1e-10
@@ -96,6 +103,7 @@ class NewtonOptions:
     stall_iterations: int = 0
     predictor: bool = True
     accept_rtol: float | None = None
+    max_step: float | None = None
 
 
 @dataclass
@@ -165,6 +173,11 @@ def newton(
                 continue
             dx = np.zeros_like(x)
             dx[free] = dx_free
+            if options.max_step is not None and shift < options.max_shift:
+                longest = float(np.max(np.linalg.norm(dx.reshape(-1, 3), axis=1), initial=0.0))
+                if longest > options.max_step:
+                    shift = max(shift * 10.0, 1e-8)
+                    continue
             slope = float(r @ dx)
             if options.line_search == "energy" and slope >= 0.0 and first:
                 first = False

@@ -6,7 +6,7 @@ by Newton's method (:mod:`.newton`) over a sequence of load steps:
 
 1. **donning** (closed bands, ``donning="held"``): the band is held at its placement height
    — the mean height of every pattern column along ``vertical``, by a stiff penalty whose force
-   is a uniform traction over the column (:class:`_Hold`) — and settles around the body without
+   is a uniform traction over the column (:class:`~.hold.ColumnHold`) — and settles around the body without
    friction, with the contact law stiffened through
    ``continuation`` (a stiff penalty at once fails for a band laid on the surface with no
    pressure yet; the soft-tissue law needs no continuation);
@@ -33,7 +33,6 @@ from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_positive, check_real, fail
@@ -42,13 +41,14 @@ from ..geometry.bodies import Body
 from ..geometry.pattern import Band, PatternMesh
 from ..materials.contact_law import NormalContactLaw, PenaltyContact
 from ..materials.fabric import Fabric
-from .anderson import AndersonAcceleration
 from .contact import ContactEvaluation, NodalContact
+from .hold import ColumnHold, pattern_columns
 from .kernel import MembraneKernel
-from .linsolve import LinearSolver, get_linear_solver
-from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
+from .linsolve import get_linear_solver
+from .newton import NewtonOptions, NewtonOutcome, newton
 from .placement import place_on_body
 from .result import WearingResult
+from .steps import WearingProblem, coulomb_fixed_point
 
 __all__ = ["Clamp", "EndLoad", "solve_wearing"]
 
@@ -95,198 +95,6 @@ class ElasticFieldLike(Protocol):
 ProgressCallback = Callable[[str, dict[str, Any]], None]
 
 
-class _Hold:
-    """The wearer's hands at donning: the mean height of every pattern column held at its placement.
-
-    Column ``c`` (the nodes ``J_c`` of one pattern coordinate ``u``) has the area-weighted mean
-    height ``s_c = Σ_{j∈J_c} w_j (x_j − a_j)·d`` with ``w_j = A_j / Σ_{J_c} A``, held by the energy
-    ``½ Σ_c K_c s_c²`` with ``K_c = k_h Σ_{J_c} A`` (``k_h`` [Pa/m] per unit area). The holding force
-    ``f_j = −K_c s_c w_j d`` is a *uniform traction* over the column, so the hold is a smooth load,
-    as a hand spread over the band is: holding one node per column instead is a line load along
-    the band's midline, whose contact pressure is a ridge that grows under refinement and that
-    friction locks in when the band is let go (on a cone: peak 568 → 791 → 839 Pa at 10 / 5 /
-    2.5 mm elements against 416 → 412 → 412 Pa with this hold; on the torso at 1 cm every peak of
-    the comparison sat on it, 4.0–5.7 kPa over 1.0–1.7 kPa at the neighbouring nodes). Only the
-    column's mean is held: the band is free to slide around the body, to contract across its
-    width and to tilt.
-
-    The tangent ``Σ_c K_c (w_c ⊗ d)(w_c ⊗ d)ᵀ`` is constant (the hold is linear in ``x``): it couples
-    the nodes of a column densely and is added to the membrane tangent as one sparse matrix.
-    """
-
-    def __init__(self, columns: NDArray[np.int64], area: FloatArray, direction: FloatArray, x0: FloatArray,
-                 stiffness: float) -> None:
-        ncol = int(columns.max()) + 1
-        col_area = np.bincount(columns, weights=area, minlength=ncol)
-        self.columns = columns
-        self.w = area / col_area[columns]
-        self.d = direction
-        self.k = stiffness * col_area  # (ncol,) K_c [N/m]
-        self.anchor = np.bincount(columns, weights=self.w * (x0 @ direction), minlength=ncol)
-        n = len(columns)
-        order = np.argsort(columns, kind="stable")
-        starts = np.searchsorted(columns[order], np.arange(ncol + 1))
-        rows, cols, vals = [], [], []
-        dd = np.outer(direction, direction)
-        for c in range(ncol):
-            nodes = order[starts[c]:starts[c + 1]]
-            g = self.w[nodes]
-            block = self.k[c] * np.einsum("i,j,ab->iajb", g, g, dd).reshape(3 * len(nodes), 3 * len(nodes))
-            dofs = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
-            rows.append(np.repeat(dofs, len(dofs)))
-            cols.append(np.tile(dofs, len(dofs)))
-            vals.append(block.ravel())
-        self.matrix = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                                    shape=(3 * n, 3 * n))
-
-    def mean_offsets(self, x: FloatArray) -> FloatArray:
-        """(ncol,) ``s_c`` [m]: each column's mean height along ``d`` above its placement."""
-        mean = np.bincount(self.columns, weights=self.w * (x @ self.d), minlength=len(self.k))
-        return np.asarray(mean - self.anchor, dtype=np.float64)
-
-    def forces(self, x: FloatArray) -> tuple[float, FloatArray]:
-        """Energy [J] and (n_nodes, 3) forces [N] of the hold on the band at positions ``x``."""
-        s = self.mean_offsets(x)
-        f = -(self.k[self.columns] * s[self.columns] * self.w)[:, None] * self.d[None, :]
-        return 0.5 * float(np.sum(self.k * s * s)), f
-
-
-class _Problem:
-    """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`."""
-
-    def __init__(self, kernel: MembraneKernel, contact: NodalContact, f_ext: FloatArray, floor: float) -> None:
-        self.kernel = kernel
-        self.contact = contact
-        self.f_ext = f_ext
-        self.floor = floor
-        self.hold: _Hold | None = None
-        self.last: ContactEvaluation | None = None
-
-    def evaluate(
-        self, x: FloatArray, *, tangent: bool, first: bool
-    ) -> tuple[float, FloatArray, sp.csr_matrix | None, float]:
-        xs = x.reshape(-1, 3)
-        m = self.kernel.evaluate(xs, tangent=tangent, predictor=first)
-        c = self.contact.evaluate(xs, tangent=tangent, stick_predictor=first)
-        self.last = c
-        energy = m.energy + c.energy - float(self.f_ext @ x)
-        r = m.residual + c.residual - self.f_ext
-        if self.hold is not None:
-            e_h, f_h = self.hold.forces(xs)
-            energy += e_h
-            r = r - f_h.ravel()
-        k = None
-        if tangent:
-            assert m.tangent is not None and c.tangent_blocks is not None
-            k = m.tangent  # fresh from the kernel: the node blocks go into its data in place
-            self.kernel.add_node_blocks(k, c.tangent_blocks)
-            if self.hold is not None:
-                k = (k + self.hold.matrix).tocsr()
-        scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
-        return energy, r, k, scale
-
-
-def pattern_columns(points: FloatArray, triangles: NDArray[np.int64]) -> NDArray[np.int64]:
-    """(n,) column index of every node of a pattern mesh, numbered along ``u`` from 0.
-
-    Columns are the distinct ``u`` of a structured (mapped) pattern mesh, else bins of the median
-    edge length along ``u``. ``points`` (n, 2) pattern coordinates [m], ``triangles`` (m, 3).
-    """
-    u = points[:, 0]
-    col = np.unique(np.round(u, 9), return_inverse=True)[1].ravel()
-    if col.max() + 1 > 0.5 * len(u):  # unstructured: bin by the typical edge length
-        e = points[triangles[:, [1, 2, 0]]] - points[triangles]
-        h = float(np.median(np.linalg.norm(e, axis=2)))
-        col = np.floor((u - u.min()) / h).astype(np.int64)
-        col = np.unique(col, return_inverse=True)[1].ravel()  # no empty bins
-    return np.asarray(col, dtype=np.int64)
-
-
-def _newton_or_proximal(
-    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
-    opts: NewtonOptions, stop: Callable[[FloatArray], str],
-) -> NewtonOutcome:
-    out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
-    if out.converged or out.reason == "sliding":
-        return out
-    prox = proximal_newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
-    return NewtonOutcome(prox.x, prox.converged, out.iterations + prox.iterations, out.history + prox.history,
-                         prox.reason)
-
-
-def _coulomb_fixed_point(
-    problem: _Problem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
-    opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
-    anderson: int = 0,
-) -> NewtonOutcome:
-    """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
-
-    With the Coulomb limits ``L_i = μ A_i p_i`` frozen at their values at the start, friction
-    has a potential (a regularised Tresca problem): the step is an energy minimisation, solved
-    by Newton with the energy line search and a symmetric tangent. The limits are then updated
-    to the new normal forces and the step re-solved from there, until the largest change of a
-    limit is below ``tol`` times the largest limit — the state then satisfies Coulomb's law to
-    that accuracy. (Plain Newton on the non-associated Coulomb residual stalled at 1e-5 relative
-    on the torso with most of the contact zone slipping.) If the fixed point fails or reports
-    sliding, the step is retried from its start by Newton on the Coulomb residual itself (residual
-    line search), which then decides.
-
-    ``anderson`` > 0 extrapolates the limits from that many previous updates
-    (:class:`~.anderson.AndersonAcceleration`). It is off: with the column hold the last release
-    step of the belt on the torso leaves ~2/3 of the contact nodes at the Coulomb limit, and the
-    extrapolated limits (no state has them) led the inexact inner solves to asymmetric stationary
-    states of the symmetric uniform/standing problem (2.7 mm off mirror symmetry, with negative
-    curvature of the frozen-limit energy there) that Newton could only stall at and accept; the
-    plain fixed point converges to the symmetric state there at the same cost (``--quick``
-    comparison: 2306 against 2276 Newton iterations over the 16 solves). It is no cure at 1.5 cm
-    elements, where one of the four standing solves still ends asymmetric with either setting.
-    """
-    contact = problem.contact
-    if contact.friction <= 0.0:
-        return _newton_or_proximal(problem, x, free, mass, solve, opts, stop)
-    x_start = x
-    _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
-    assert problem.last is not None
-    contact.frozen_limit = mu * problem.last.normal_force
-    iterations, history = 0, []
-    out = NewtonOutcome(x, False, 0, [], "no iteration")
-    change = 1.0
-    mixer = AndersonAcceleration(depth=anderson)
-    try:
-        for _ in range(max_outer):
-            # inexact inner solves while the limits still move; the last one to the full tolerance
-            lmax = float(np.max(contact.frozen_limit))
-            inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
-            eopts = replace(opts, line_search="energy", rtol=inner)
-            if iterations > 0:  # re-solves from an equilibrium with updated limits
-                eopts = replace(eopts, predictor=False)
-            out = _newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
-            iterations += out.iterations
-            history.extend(out.history)
-            if not out.converged:
-                break
-            x = out.x
-            if change <= tol:  # limits settled and the equilibrium solved tightly
-                break
-            _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
-            new = mu * problem.last.normal_force
-            change = float(np.max(np.abs(new - contact.frozen_limit))) / max(float(np.max(new)), 1e-300)
-            # the last solve (change ≤ tol) takes the limits of its own start, not an extrapolation
-            contact.frozen_limit = mixer.step(contact.frozen_limit, new) if change > tol else new
-        else:
-            out = NewtonOutcome(x, False, 0, [], "Coulomb fixed point did not converge")
-    finally:
-        contact.frozen_limit = None
-    if not out.converged:
-        # fall back to Newton on the Coulomb residual itself (residual line search) from the start;
-        # also when the frozen limits said "sliding": limits frozen at the last state lag behind a
-        # growing load (a capstan strap pulled harder presses harder), so only this decides
-        plain = _newton_or_proximal(problem, x_start, free, mass, solve, opts, stop)
-        return NewtonOutcome(plain.x, plain.converged, iterations + plain.iterations, history + plain.history,
-                             plain.reason)
-    return NewtonOutcome(out.x, out.converged, iterations, history, out.reason)
-
-
 @dataclass(frozen=True)
 class _Step:
     contact: float  # factor on the contact law
@@ -330,6 +138,7 @@ def solve_wearing(
     intermediate_rtol: float = 1e-5,
     max_iterations: int = 60,
     coulomb_rtol: float = 1e-6,
+    trust_radius: float | None = None,
     progress: ProgressCallback | None = None,
 ) -> WearingResult:
     """Wear ``band`` made of ``fabric`` on ``body`` and return the static equilibrium.
@@ -398,14 +207,16 @@ def solve_wearing(
     rtol
         Newton tolerance on the residual relative to the force scale (final load step).
     accept_rtol
-        Where the last load step cannot get below ``rtol`` — the contact force on a triangulated
-        body carries a noise floor of ~1e-8–1e-7 N from its closest-point searches, near the
-        ``rtol`` of a torso solve (~4e-10 N) — its best state with a residual below
-        ``accept_rtol`` times the force scale is accepted once Newton stops improving on it
-        (see :class:`~supportfem.solver.newton.NewtonOptions`); ``info["final_residual"]``
-        records the relative residual reached. At ``1e-6`` an imbalance of ~4e-6 N per node
-        moves a nodal contact force of ~0.1 N by ~4e-5 relative. ``accept_rtol = rtol`` turns
-        the fallback off.
+        Where the last load step cannot get below ``rtol`` (a residual with a noise floor above
+        it), its best state with a residual below ``accept_rtol`` times the force scale is
+        accepted once Newton stops improving on it (see
+        :class:`~supportfem.solver.newton.NewtonOptions`); ``info["final_step"]`` then says
+        ``"converged to accept_rtol"`` and ``info["final_residual"]`` records the relative
+        residual reached. (The smoothed torso's contact force had such a floor, ~1e-8–1e-7 N,
+        until the foot was taken on the patch that holds it: it depended on which face of an edge
+        the previous closest-point search had returned. None of the 16 default comparison solves
+        needs the fallback now.) At ``1e-6`` an imbalance of ~4e-6 N per node moves a nodal
+        contact force of ~0.1 N by ~4e-5 relative. ``accept_rtol = rtol`` turns the fallback off.
     intermediate_rtol
         Looser tolerance of the load steps before the last (they only lead the way).
     max_iterations
@@ -413,6 +224,18 @@ def solve_wearing(
     coulomb_rtol
         With friction, each load step solves frozen-limit (Tresca) problems until the Coulomb
         limits ``μ A p`` change by less than this fraction of the largest limit.
+    trust_radius
+        With friction, the largest distance [m] a Newton step may move a node (default: a quarter
+        of ``element_size``; ``inf`` = no limit); longer steps are re-solved with a larger shift
+        (:attr:`~supportfem.solver.newton.NewtonOptions.max_step`). When the band is let go it
+        slides along the body with most of its contact zone at the Coulomb limit, a nearly free
+        mode, and unlimited Newton steps ran along it for up to 20 cm (13 element sizes): there the
+        round-off asymmetry of a symmetric torso and belt grew from 10⁻¹¹ m to 4.6 mm, and the
+        solve ended at a second, asymmetric equilibrium (both are stable: the smallest eigenvalues
+        of the frozen-limit Hessian, mass-weighted, are 1.6·10² and 2.2·10³). On the four standing
+        solves of the comparison at 1.5 cm elements, h/4 kept all four mirror-symmetric to
+        ≤ 5·10⁻¹⁰ of the peak pressure and took 11–13 s against 10–16 s unlimited; h/2 lost
+        one of them (three-zone, 4.8 mm).
     progress
         Called as ``progress(event, info)`` after every load step.
 
@@ -440,6 +263,12 @@ def solve_wearing(
     rtol = check_real(rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
     accept_rtol = check_real(accept_rtol, "accept_rtol", low=rtol, high=1e-2)
     coulomb_rtol = check_real(coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
+    if trust_radius is None:
+        trust = 0.25 * h
+    elif isinstance(trust_radius, (int, float, np.floating)) and trust_radius == float("inf"):
+        trust = float("inf")
+    else:
+        trust = check_positive(trust_radius, "trust_radius")
     if continuation is None:
         law_for_defaults = PenaltyContact if contact is None else contact
         continuation = tuple(getattr(law_for_defaults, "continuation", (1e-2, 1e-1, 1.0)))
@@ -545,7 +374,7 @@ def solve_wearing(
         if initial_state.external_force is not None:
             f_start = np.asarray(initial_state.external_force, dtype=float).ravel().copy()
     floor = 1e-9 * modulus * h
-    problem = _Problem(kernel, nodal, np.zeros(3 * n), floor)
+    problem = WearingProblem(kernel, nodal, np.zeros(3 * n), floor)
     mass = np.repeat(kernel.node_area, 3)
     options = NewtonOptions(
         rtol=rtol, max_iterations=max_iterations, line_search="residual" if mu > 0 else "energy"
@@ -599,7 +428,7 @@ def solve_wearing(
             step = queue[0]
             holding = step.release < 0.0
             if holding and problem.hold is None:
-                problem.hold = _Hold(columns, kernel.node_area, up, x0, k_pen)
+                problem.hold = ColumnHold(columns, kernel.node_area, up, x0, k_pen)
             if not holding and problem.hold is not None:
                 # let go: the hands' forces become dead loads that are ramped down to zero
                 _, f_h = problem.hold.forces(x.reshape(-1, 3))
@@ -621,6 +450,8 @@ def solve_wearing(
             elif held:
                 # letting go only shifts a settled equilibrium: no taut predictor (see NewtonOptions)
                 opts = replace(opts, predictor=False)
+            if mu > 0.0 and not holding and np.isfinite(trust):
+                opts = replace(opts, max_step=trust)
             if 0.0 < done.contact < step.contact and (step.load, step.release) == (done.load, done.release):
                 # a later continuation step only stiffens the contact of an equilibrium: its relaxed
                 # elements are where they belong (ellipse wrap: 16 → 13 iterations at 5k triangles,
@@ -640,7 +471,7 @@ def solve_wearing(
                     if out.history and out.history[-1] < out.history[0]:
                         x = out.x  # closer than the start: go on from there
             if not out.converged:
-                out = _coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
+                out = coulomb_fixed_point(problem, x, free, mass, solve, opts, drift, ctol, mu)
                 if settled and out.history:
                     settle_residual = out.history[-1]
             iterations += out.iterations

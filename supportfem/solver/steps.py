@@ -1,0 +1,146 @@
+"""One load step of a worn belt: the nonlinear problem and its frictional solve.
+
+:class:`WearingProblem` is membrane + contact (+ the donning hold) − external work as a
+:class:`~supportfem.solver.newton.NonlinearProblem`; :func:`coulomb_fixed_point` solves a load step
+with Coulomb friction as a fixed point of frozen-limit (Tresca) energy minimisations, and
+:func:`newton_or_proximal` is Newton with the proximal continuation as its fallback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from .anderson import AndersonAcceleration
+from .contact import ContactEvaluation, NodalContact
+from .hold import ColumnHold
+from .kernel import MembraneKernel
+from .linsolve import LinearSolver
+from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
+
+__all__ = ["WearingProblem", "coulomb_fixed_point", "newton_or_proximal"]
+
+FloatArray = NDArray[np.float64]
+
+
+class WearingProblem:
+    """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`."""
+
+    def __init__(self, kernel: MembraneKernel, contact: NodalContact, f_ext: FloatArray, floor: float) -> None:
+        self.kernel = kernel
+        self.contact = contact
+        self.f_ext = f_ext
+        self.floor = floor
+        self.hold: ColumnHold | None = None
+        self.last: ContactEvaluation | None = None
+
+    def evaluate(
+        self, x: FloatArray, *, tangent: bool, first: bool
+    ) -> tuple[float, FloatArray, sp.csr_matrix | None, float]:
+        xs = x.reshape(-1, 3)
+        m = self.kernel.evaluate(xs, tangent=tangent, predictor=first)
+        c = self.contact.evaluate(xs, tangent=tangent, stick_predictor=first)
+        self.last = c
+        energy = m.energy + c.energy - float(self.f_ext @ x)
+        r = m.residual + c.residual - self.f_ext
+        if self.hold is not None:
+            e_h, f_h = self.hold.forces(xs)
+            energy += e_h
+            r = r - f_h.ravel()
+        k = None
+        if tangent:
+            assert m.tangent is not None and c.tangent_blocks is not None
+            k = m.tangent  # fresh from the kernel: the node blocks go into its data in place
+            self.kernel.add_node_blocks(k, c.tangent_blocks)
+            if self.hold is not None:
+                k = (k + self.hold.matrix).tocsr()
+        scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
+        return energy, r, k, scale
+
+
+def newton_or_proximal(
+    problem: WearingProblem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
+    opts: NewtonOptions, stop: Callable[[FloatArray], str],
+) -> NewtonOutcome:
+    out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
+    if out.converged or out.reason == "sliding":
+        return out
+    prox = proximal_newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
+    return NewtonOutcome(prox.x, prox.converged, out.iterations + prox.iterations, out.history + prox.history,
+                         prox.reason)
+
+
+def coulomb_fixed_point(
+    problem: WearingProblem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
+    opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
+    anderson: int = 0,
+) -> NewtonOutcome:
+    """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
+
+    With the Coulomb limits ``L_i = μ A_i p_i`` frozen at their values at the start, friction
+    has a potential (a regularised Tresca problem): the step is an energy minimisation, solved
+    by Newton with the energy line search and a symmetric tangent. The limits are then updated
+    to the new normal forces and the step re-solved from there, until the largest change of a
+    limit is below ``tol`` times the largest limit — the state then satisfies Coulomb's law to
+    that accuracy. (Plain Newton on the non-associated Coulomb residual stalled at 1e-5 relative
+    on the torso with most of the contact zone slipping.) If the fixed point fails or reports
+    sliding, the step is retried from its start by Newton on the Coulomb residual itself (residual
+    line search), which then decides.
+
+    ``anderson`` > 0 extrapolates the limits from that many previous updates
+    (:class:`~.anderson.AndersonAcceleration`). It is off: with the column hold the last release
+    step of the belt on the torso leaves ~2/3 of the contact nodes at the Coulomb limit, and before
+    the trust radius (``NewtonOptions.max_step``) the extrapolated limits led the inexact inner
+    solves of the ``--quick`` uniform/standing solve to an asymmetric equilibrium (2.7 mm off mirror
+    symmetry), where the plain fixed point stayed symmetric at the same cost. The trust radius cured
+    the cause (unlimited Newton steps running along the sliding mode); with it, depth 4 measured
+    symmetric on the four standing solves at 1.5 cm too, 9.4–11.0 s per solve. Depth 0 is kept.
+    """
+    contact = problem.contact
+    if contact.friction <= 0.0:
+        return newton_or_proximal(problem, x, free, mass, solve, opts, stop)
+    x_start = x
+    _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
+    assert problem.last is not None
+    contact.frozen_limit = mu * problem.last.normal_force
+    iterations, history = 0, []
+    out = NewtonOutcome(x, False, 0, [], "no iteration")
+    change = 1.0
+    mixer = AndersonAcceleration(depth=anderson)
+    try:
+        for _ in range(max_outer):
+            # inexact inner solves while the limits still move; the last one to the full tolerance
+            lmax = float(np.max(contact.frozen_limit))
+            inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
+            eopts = replace(opts, line_search="energy", rtol=inner)
+            if iterations > 0:  # re-solves from an equilibrium with updated limits
+                eopts = replace(eopts, predictor=False)
+            out = newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
+            iterations += out.iterations
+            history.extend(out.history)
+            if not out.converged:
+                break
+            x = out.x
+            if change <= tol:  # limits settled and the equilibrium solved tightly
+                break
+            _, _, _, scale = problem.evaluate(x, tangent=False, first=False)
+            new = mu * problem.last.normal_force
+            change = float(np.max(np.abs(new - contact.frozen_limit))) / max(float(np.max(new)), 1e-300)
+            # the last solve (change ≤ tol) takes the limits of its own start, not an extrapolation
+            contact.frozen_limit = mixer.step(contact.frozen_limit, new) if change > tol else new
+        else:
+            out = NewtonOutcome(x, False, 0, [], "Coulomb fixed point did not converge")
+    finally:
+        contact.frozen_limit = None
+    if not out.converged:
+        # fall back to Newton on the Coulomb residual itself (residual line search) from the start;
+        # also when the frozen limits said "sliding": limits frozen at the last state lag behind a
+        # growing load (a capstan strap pulled harder presses harder), so only this decides
+        plain = newton_or_proximal(problem, x_start, free, mass, solve, opts, stop)
+        return NewtonOutcome(plain.x, plain.converged, iterations + plain.iterations, history + plain.history,
+                             plain.reason)
+    return NewtonOutcome(out.x, out.converged, iterations, history, out.reason)
