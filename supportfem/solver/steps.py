@@ -117,8 +117,12 @@ def coulomb_fixed_point(
             lmax = float(np.max(contact.frozen_limit))
             inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
             eopts = replace(opts, line_search="energy", rtol=inner)
-            if iterations > 0:  # re-solves from an equilibrium with updated limits
-                eopts = replace(eopts, predictor=False)
+            if iterations > 0:
+                # re-solves from an equilibrium with updated limits: no predictor, and no trust radius
+                # (it guards the first solve's path from the last step's equilibrium; on re-solves that
+                # must still slide the belt it only slows them: 1 cm uniform/walking 64.8 s with it on
+                # the first solve only, > 400 s with it on every solve, 166.0 s without)
+                eopts = replace(eopts, predictor=False, max_step=None)
             out = newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
             iterations += out.iterations
             history.extend(out.history)

@@ -225,17 +225,20 @@ def solve_wearing(
         With friction, each load step solves frozen-limit (Tresca) problems until the Coulomb
         limits ``μ A p`` change by less than this fraction of the largest limit.
     trust_radius
-        With friction, the largest distance [m] a Newton step may move a node (default: a quarter
-        of ``element_size``; ``inf`` = no limit); longer steps are re-solved with a larger shift
-        (:attr:`~supportfem.solver.newton.NewtonOptions.max_step`). When the band is let go it
-        slides along the body with most of its contact zone at the Coulomb limit, a nearly free
-        mode, and unlimited Newton steps ran along it for up to 20 cm (13 element sizes): there the
-        round-off asymmetry of a symmetric torso and belt grew from 10⁻¹¹ m to 4.6 mm, and the
-        solve ended at a second, asymmetric equilibrium (both are stable: the smallest eigenvalues
-        of the frozen-limit Hessian, mass-weighted, are 1.6·10² and 2.2·10³). On the four standing
-        solves of the comparison at 1.5 cm elements, h/4 kept all four mirror-symmetric to
-        ≤ 5·10⁻¹⁰ of the peak pressure and took 11–13 s against 10–16 s unlimited; h/2 lost
-        one of them (three-zone, 4.8 mm).
+        With friction, the largest distance [m] a Newton step may move a node in the first solve of
+        each load step (default: a quarter of ``element_size``; ``inf`` = no limit); longer steps
+        are re-solved with a larger shift (:attr:`~supportfem.solver.newton.NewtonOptions.max_step`).
+        When the band is let go it slides along the body with most of its contact zone at the
+        Coulomb limit, a nearly free mode, and unlimited Newton steps ran along it for up to 20 cm
+        (13 element sizes): there the round-off asymmetry of a symmetric torso and belt grew from
+        10⁻¹¹ m to 4.6 mm, and the solve ended at a second, asymmetric equilibrium (both are stable:
+        the smallest eigenvalues of the frozen-limit Hessian, mass-weighted, are 1.6·10² and
+        2.2·10³). On the four standing solves of the comparison, h/4 keeps all four
+        mirror-symmetric to ≤ 5·10⁻¹⁰ of the peak pressure at 1.5 cm and 2.5 cm elements; h/2 lost
+        one of them (three-zone, 4.8 mm), and so did an area-weighted RMS of the nodal step in place
+        of its maximum (three of four). The re-solves of the Coulomb fixed point are not limited: on
+        them the radius only slowed a belt that must still slide (1 cm uniform/walking: > 400 s,
+        against 64.8 s limited on the first solve only and 166.0 s unlimited).
     progress
         Called as ``progress(event, info)`` after every load step.
 
