@@ -97,8 +97,9 @@ def coulomb_fixed_point(
     the trust radius (``NewtonOptions.max_step``) the extrapolated limits led the inexact inner
     solves of the ``--quick`` uniform/standing solve to an asymmetric equilibrium (2.7 mm off mirror
     symmetry), where the plain fixed point stayed symmetric at the same cost. The trust radius cured
-    the cause (unlimited Newton steps running along the sliding mode); with it, depth 4 measured
-    symmetric on the four standing solves at 1.5 cm too, 9.4–11.0 s per solve. Depth 0 is kept.
+    the cause (unlimited Newton steps running along the sliding mode); with it, depth 4 also ends
+    symmetric on the four standing solves at 1.5 cm (≤ 4.9e-10 of the peak pressure). Depth 0 is
+    kept.
     """
     contact = problem.contact
     if contact.friction <= 0.0:
