@@ -66,6 +66,8 @@ def newton_or_proximal(
     problem: WearingProblem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str],
 ) -> NewtonOutcome:
+    """:func:`~.newton.newton` from ``x``; if it fails (other than by sliding), the proximal-point
+    continuation :func:`~.newton.proximal_newton` from ``x`` instead, with both iteration counts."""
     out = newton(problem, x, free=free, mass=mass, solve=solve, options=opts, stop=stop)
     if out.converged or out.reason == "sliding":
         return out
