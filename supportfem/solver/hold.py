@@ -31,8 +31,8 @@ class ColumnHold:
     column's mean is held: the band is free to slide around the body, to contract across its
     width and to tilt.
 
-    The tangent ``Σ_c K_c (w_c ⊗ d)(w_c ⊗ d)ᵀ`` is constant (the hold is linear in ``x``): it couples
-    the nodes of a column densely and is added to the membrane tangent as one sparse matrix.
+    The tangent ``Bᵀ diag(K) B`` (``s = B x − a``) is constant (the hold is linear in ``x``): it
+    couples the nodes of a column densely and is added to the membrane tangent as one sparse matrix.
     """
 
     def __init__(self, columns: NDArray[np.int64], area: FloatArray, direction: FloatArray, x0: FloatArray,
@@ -44,21 +44,12 @@ class ColumnHold:
         self.d = direction
         self.k = stiffness * col_area  # (ncol,) K_c [N/m]
         self.anchor = np.bincount(columns, weights=self.w * (x0 @ direction), minlength=ncol)
+        # s = B x − anchor with B (ncol, 3n), B[c, 3j + a] = w_j d_a for the nodes j of column c
         n = len(columns)
-        order = np.argsort(columns, kind="stable")
-        starts = np.searchsorted(columns[order], np.arange(ncol + 1))
-        rows, cols, vals = [], [], []
-        dd = np.outer(direction, direction)
-        for c in range(ncol):
-            nodes = order[starts[c]:starts[c + 1]]
-            g = self.w[nodes]
-            block = self.k[c] * np.einsum("i,j,ab->iajb", g, g, dd).reshape(3 * len(nodes), 3 * len(nodes))
-            dofs = (3 * nodes[:, None] + np.arange(3)[None, :]).ravel()
-            rows.append(np.repeat(dofs, len(dofs)))
-            cols.append(np.tile(dofs, len(dofs)))
-            vals.append(block.ravel())
-        self.matrix = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                                    shape=(3 * n, 3 * n))
+        dofs = 3 * np.arange(n)[:, None] + np.arange(3)[None, :]
+        b = sp.csr_matrix(((self.w[:, None] * direction[None, :]).ravel(), (np.repeat(columns, 3), dofs.ravel())),
+                          shape=(ncol, 3 * n))
+        self.matrix = (b.T @ sp.diags(self.k) @ b).tocsr()
 
     def mean_offsets(self, x: FloatArray) -> FloatArray:
         """(ncol,) ``s_c`` [m]: each column's mean height along ``d`` above its placement."""
