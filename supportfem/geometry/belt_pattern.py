@@ -247,7 +247,10 @@ class BeltPattern:
         else:
             s1 = _smoothstep((d - (df - 0.5 * T)) / T)
             s2 = _smoothstep((d - (ds - 0.5 * T)) / T)
-        return self.front_width + (self.side_width - self.front_width) * s1 + (self.back_width - self.side_width) * s2
+        width: FloatArray = (
+            self.front_width + (self.side_width - self.front_width) * s1 + (self.back_width - self.side_width) * s2
+        )
+        return width
 
     def _lower_d(self, d: FloatArray) -> FloatArray:
         T = self.transition_length

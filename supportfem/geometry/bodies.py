@@ -93,7 +93,8 @@ def _hoop_hessian(x: FloatArray, factor: FloatArray) -> FloatArray:
     r = np.hypot(x[:, 0], x[:, 1])
     r = np.where(r > 0.0, r, 1.0)
     et = np.stack([-x[:, 1] / r, x[:, 0] / r, np.zeros(len(x))], axis=1)
-    return factor[:, None, None] * et[:, :, None] * et[:, None, :]
+    hessian: FloatArray = factor[:, None, None] * et[:, :, None] * et[:, None, :]
+    return hessian
 
 
 def _angles_from_back(n_points: int) -> FloatArray:
@@ -128,7 +129,8 @@ class Cylinder:
         check_real(height, "height")
         n = check_int(n_points, "n_points", low=8)
         t = _angles_from_back(n)
-        return self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+        section: FloatArray = self.radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+        return section
 
 
 @dataclass(frozen=True)
@@ -158,7 +160,9 @@ class Cone:
 
     def radius_at(self, z: float | FloatArray) -> float | FloatArray:
         """Radius of the surface at height ``z`` [m]."""
-        return self.radius_bottom + (self.radius_top - self.radius_bottom) * np.asarray(z) / self.height
+        rise = self.radius_top - self.radius_bottom
+        radius: float | FloatArray = self.radius_bottom + rise * np.asarray(z) / self.height
+        return radius
 
     def query(self, points: ArrayLike) -> SurfaceQuery:
         x = _points(points)
@@ -181,7 +185,8 @@ class Cone:
         if rad <= 0.0:
             raise fail("height", "a height where the cone has a positive radius", height)
         t = _angles_from_back(n)
-        return rad * np.stack([np.cos(t), np.sin(t)], axis=1)
+        section: FloatArray = rad * np.stack([np.cos(t), np.sin(t)], axis=1)
+        return section
 
 
 def ellipse_perimeter(a: float, b: float) -> float:

@@ -263,7 +263,8 @@ def _unit(v: ArrayLike, name: str) -> FloatArray:
     n = float(np.linalg.norm(u))
     if n == 0.0:
         raise fail(name, "a non-zero 3-vector", v)
-    return u / n
+    unit: FloatArray = u / n
+    return unit
 
 
 def align_scan(

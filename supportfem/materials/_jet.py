@@ -84,7 +84,8 @@ class Jet:
 
     def __truediv__(self, other: Jet | Scalar) -> Jet:
         if not isinstance(other, Jet):
-            return self * (1.0 / np.asarray(other, dtype=float))
+            inverse: FloatArray = 1.0 / np.asarray(other, dtype=float)
+            return self * inverse
         return self * other.reciprocal()
 
     def __rtruediv__(self, other: Jet | Scalar) -> Jet:

@@ -358,13 +358,12 @@ class _Pieces:
     def interval(self, e: FloatArray) -> NDArray[np.intp]:
         """Index ``i`` with ``x[i] <= e < x[i + 1]`` (the last interval closed) for ``e`` (n,) in [x0, x_end]."""
         x = self.x
-        i: NDArray[np.intp]
         if self.inv_width > 0.0 and e.size >= self.BUCKETS_FROM:
             with np.errstate(invalid="ignore"):  # NaN rows: any bucket (the result stays NaN)
                 b = ((e - x[0]) * self.inv_width).astype(np.intp)
-            i = self.lookup.take(b, mode="clip")
-            i -= e < x.take(i)
-            i += e >= x.take(i + 1, mode="clip")
+            i: NDArray[np.intp] = np.asarray(self.lookup.take(b, mode="clip"), dtype=np.intp)
+            np.subtract(i, e < x.take(i), out=i)
+            np.add(i, e >= x.take(i + 1, mode="clip"), out=i)
             np.minimum(i, self.last, out=i)
             np.maximum(i, 0, out=i)
             return i

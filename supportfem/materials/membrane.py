@@ -359,7 +359,8 @@ class IsotropicCurveLaw:
 
     def natural_width_stretch(self, stretch: float | FloatArray) -> FloatArray:
         """Free transverse stretch ``λ2 = λ1^−ν`` in a uniaxial test at stretch ``λ1``."""
-        return np.asarray(stretch, dtype=float) ** (-self.poisson)
+        width_stretch: FloatArray = np.asarray(stretch, dtype=float) ** (-self.poisson)
+        return width_stretch
 
     def uniaxial_tension(self, stretch: float | FloatArray) -> FloatArray:
         """Cauchy tension per *current* width ``T = N(λ1 − 1) / λ2`` [N/m] of a free uniaxial strip."""

@@ -534,7 +534,8 @@ class OrthotropicCurveLaw:
     def natural_width_stretch(self, stretch: float | FloatArray, *, axis: str = "wale") -> FloatArray:
         """Free transverse stretch ``λ^−ν`` of a strip pulled along ``axis`` ("wale" or "course")."""
         nu = self.poisson[0] if _axis(axis) == "wale" else self.poisson[1]
-        return np.asarray(stretch, dtype=float) ** (-nu)
+        width_stretch: FloatArray = np.asarray(stretch, dtype=float) ** (-nu)
+        return width_stretch
 
     def uniaxial_tension(self, stretch: float | FloatArray, *, axis: str = "wale") -> FloatArray:
         """Cauchy tension per *current* width ``T = N(λ − 1) / λ_⊥`` [N/m] of a free strip along ``axis``.
