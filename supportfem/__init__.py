@@ -13,11 +13,13 @@ The package is a set of small typed modules (see the README for the map):
 Importing the package has no side effects: nothing is printed, no global state is changed.
 """
 
+from ._version import __version__
 from .design import BeltDesign, ManufacturingLimits, manufacturing_complexity, reference_schemes
 from .errors import (
     ConvergenceError,
     ExtrapolationWarning,
     InvalidInputError,
+    JournalMismatchError,
     MeshReadError,
     MissingDependencyError,
     SupportFemError,
@@ -42,6 +44,7 @@ from .geometry import (
     sample_population,
     write_body,
 )
+from .journal import Journal
 from .materials import (
     FABRICS,
     ElasticField,
@@ -59,8 +62,6 @@ from .materials import (
 )
 from .metrics import ComfortParameters, frame_metrics, zone_metrics
 from .solver import Clamp, EndLoad, WearingResult, solve_wearing
-
-__version__ = "0.1.0"
 
 __all__ = [
     "FABRICS",
@@ -80,6 +81,8 @@ __all__ = [
     "Fabric",
     "InvalidInputError",
     "IsotropicCurveLaw",
+    "Journal",
+    "JournalMismatchError",
     "ManufacturingLimits",
     "MembraneLaw",
     "MeshReadError",

@@ -8,6 +8,7 @@ working for code that does not know supportfem:
 exception                      builtin base           raised when
 =============================  =====================  =========================================
 :class:`InvalidInputError`     :class:`ValueError`    an argument is out of range / malformed
+:class:`JournalMismatchError`  :class:`ValueError`    a journal holds a run with other settings
 :class:`ConvergenceError`      :class:`RuntimeError`  Newton failed; carries the history
 :class:`MeshReadError`         :class:`OSError`       a body scan cannot be read
 :class:`MissingDependencyError` :class:`ImportError`  an optional extra is not installed
@@ -25,6 +26,7 @@ __all__ = [
     "ConvergenceError",
     "ExtrapolationWarning",
     "InvalidInputError",
+    "JournalMismatchError",
     "MeshReadError",
     "MissingDependencyError",
     "SupportFemError",
@@ -41,6 +43,20 @@ class InvalidInputError(SupportFemError, ValueError):
 
     The message names the argument, what was expected and what was received.
     """
+
+
+class JournalMismatchError(InvalidInputError):
+    """A run journal (a study's resume log) was written with other settings than the current run's.
+
+    Attributes
+    ----------
+    differences
+        One line per differing setting: ``"name: <journal value> in the journal, <value> now"``.
+    """
+
+    def __init__(self, message: str, *, differences: Sequence[str] = ()) -> None:
+        self.differences = [str(d) for d in differences]
+        super().__init__(message)
 
 
 class ConvergenceError(SupportFemError, RuntimeError):
