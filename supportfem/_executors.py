@@ -24,6 +24,7 @@ from .geometry.bodies import Body
 from .geometry.posture import PostureState
 from .geometry.torso import PregnantTorso
 from .metrics.comfort import DEFAULT, ComfortParameters
+from .metrics.support import support_target_mask
 
 __all__ = ["SerialExecutor", "StudyTask", "make_runner", "run_task", "support_target_mask"]
 
@@ -116,20 +117,6 @@ class StudyTask:
         """File-name stem of this task's state files."""
         raw = f"{self.subject}_{self.posture}_{self.scheme}"
         return "".join(c if c.isalnum() or c in "-_." else "-" for c in raw)
-
-
-def support_target_mask(body: Body, points: Any) -> Any:
-    """(n,) mask of the belt nodes whose nearest body vertex is in the body's ``support_target``
-    region (``points`` (n, 3) [m], e.g. ``result.body_points``); ``None`` (every node) for a body
-    without that region."""
-    regions = getattr(body, "regions", {})
-    verts = getattr(body, "vertices", None)
-    if "support_target" not in regions or verts is None:
-        return None
-    from scipy.spatial import cKDTree
-
-    _, nearest = cKDTree(np.asarray(verts)).query(np.asarray(points, dtype=float))
-    return np.isin(nearest, np.asarray(regions["support_target"]))
 
 
 def _metrics(task: StudyTask, result: Any, body: Body, x0: Any) -> dict[str, float]:

@@ -84,6 +84,8 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--scheme", default="uniform", help=f"one of {', '.join(_SCHEMES)} (default uniform)")
     w.add_argument("--posture", default="standing", help=f"one of {', '.join(_POSTURES)} (default standing)")
     w.add_argument("--save", default=None, metavar="FILE", help="write the solved state to FILE (.npz or .vtu)")
+    w.add_argument("--no-progress", action="store_true",
+                   help="no progress bar of the load steps on stderr (default: shown when stderr is a terminal)")
     _body_options(w)
     return top
 
@@ -218,7 +220,6 @@ def _compare(args: argparse.Namespace) -> int:
 def _wear(args: argparse.Namespace) -> int:
     from .metrics.comfort import frame_metrics
     from .solver.wearing import solve_wearing
-    from .study import support_target_mask
 
     s = _settings(args)
     if args.scheme not in _SCHEMES:
@@ -235,9 +236,9 @@ def _wear(args: argparse.Namespace) -> int:
     kw: dict[str, Any] = {"element_size": s["element_size"], **design.wear_kwargs(body)}
     if args.friction is not None:
         kw["friction"] = args.friction
-    result = solve_wearing(design.pattern, design.fabric, body, **kw)
-    mask = support_target_mask(body, result.body_points)
-    m = frame_metrics(result, support_mask=mask, body_load=torso.abdominal_load)
+    show = not args.no_progress and sys.stderr.isatty()
+    result = solve_wearing(design.pattern, design.fabric, body, progress=show, **kw)
+    m = frame_metrics(result, support_mask="support_target", body_load=torso.abdominal_load)
     p = result.pressure_kpa[result.in_contact]
     lo, hi = (float(p.min()), float(p.max())) if p.size else (0.0, 0.0)
     print(f"{args.scheme} / {args.posture}: status {result.status}, {result.iterations} Newton iterations, "

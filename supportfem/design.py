@@ -35,6 +35,7 @@ from .geometry.pattern import PatternMesh
 from .materials.elastic_field import ElasticField
 from .materials.fabric import Fabric
 from .materials.tissue import SoftTissueContact
+from .solver.default_contact import body_tissue
 
 __all__ = [
     "SCHEME_NAMES",
@@ -195,13 +196,19 @@ class BeltDesign:
     def wear_kwargs(self, landmarks: Any, *, tissue: SoftTissueContact | None = None) -> dict[str, Any]:
         """Keyword arguments for ``solve_wearing(design.pattern, design.fabric, body, **kwargs)``.
 
-        The belt height from the landmarks, the elastic field, and the body's soft-tissue law as
-        the contact law (``tissue``, default :class:`~supportfem.materials.tissue.SoftTissueContact`
-        with its documented parameters; its shear stiffness becomes the friction's stick stiffness).
+        The belt height from the landmarks, the elastic field, and the soft-tissue law as the contact
+        law: ``tissue`` if given, else the body's own (``landmarks.tissue``, what
+        :func:`~supportfem.solve_wearing` uses by default — a
+        :class:`~supportfem.geometry.torso.PregnantTorso` has
+        :class:`~supportfem.materials.tissue.SoftTissueContact` with its documented parameters),
+        else, for a body that does not say what it is made of, that same default law (a belt is worn
+        on a person). Its shear stiffness becomes the friction's stick stiffness.
         """
-        law = SoftTissueContact() if tissue is None else tissue
-        if not isinstance(law, SoftTissueContact):
-            raise fail("tissue", "a SoftTissueContact", type(law).__name__)
+        if tissue is not None and not isinstance(tissue, SoftTissueContact):
+            raise fail("tissue", "a SoftTissueContact", type(tissue).__name__)
+        law = tissue if tissue is not None else body_tissue(landmarks)
+        if law is None:
+            law = SoftTissueContact()
         return {"height": self.belt_height(landmarks), "elastic_field": self.solver_field, "contact": law}
 
 

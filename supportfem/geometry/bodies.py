@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -66,7 +66,13 @@ class SurfaceQuery:
 
 @runtime_checkable
 class Body(Protocol):
-    """What the contact solver needs from a body surface."""
+    """What the contact solver needs from a body surface.
+
+    A body may also say what it is made of with a ``tissue`` attribute: the normal contact law of
+    its soft layer (:attr:`~supportfem.geometry.trimesh.TriangulatedBody.tissue`), or ``None`` for
+    a rigid body (the analytic bodies here; a body without the attribute counts as rigid).
+    :func:`supportfem.solve_wearing` presses the belt into that tissue unless told otherwise.
+    """
 
     def query(self, points: ArrayLike) -> SurfaceQuery:
         """Closest-point query for ``points`` (n, 3) [m]."""
@@ -105,6 +111,7 @@ def _angles_from_back(n_points: int) -> FloatArray:
 class Cylinder:
     """Circular cylinder of ``radius`` [m] about the z axis (infinite along z)."""
 
+    tissue: ClassVar[None] = None  # rigid: the penalty law is the default contact
     radius: float
 
     def __post_init__(self) -> None:
@@ -141,6 +148,7 @@ class Cone:
     are not part of it); the half-angle is ``β = atan((radius_bottom - radius_top) / height)``.
     """
 
+    tissue: ClassVar[None] = None  # rigid: the penalty law is the default contact
     radius_bottom: float
     radius_top: float
     height: float
@@ -203,6 +211,7 @@ def ellipse_perimeter(a: float, b: float) -> float:
 class EllipticCylinder:
     """Elliptic cylinder ``(x/a)² + (y/b)² = 1`` about the z axis (infinite along z)."""
 
+    tissue: ClassVar[None] = None  # rigid: the penalty law is the default contact
     a: float
     b: float
 

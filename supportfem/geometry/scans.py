@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from ..errors import InvalidInputError, MeshReadError
+from ..materials.tissue import SoftTissueContact
 from .trimesh import TriangulatedBody, merge_vertices
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
@@ -81,6 +82,8 @@ def read_body(
     merge_tolerance: float | None = None,
     file_format: str | None = None,
     thickness_field: str = "tissue_thickness",
+    tissue_thickness: float | None = None,
+    tissue: SoftTissueContact | None = None,
     name: str | None = None,
 ) -> TriangulatedBody:
     """Read a closed body surface from a mesh file.
@@ -102,6 +105,14 @@ def read_body(
         meshio format name, to override the extension.
     thickness_field
         Name of a point-data field read as ``tissue_thickness`` [file units] if present.
+    tissue_thickness
+        A uniform skin + subcutaneous-fat thickness [m] under the whole scan (used instead of the
+        file's field). A scan with a thickness, from either, is soft: its
+        :attr:`~supportfem.geometry.trimesh.TriangulatedBody.tissue` is the default contact law
+        of :func:`supportfem.solve_wearing`; without one it is rigid.
+    tissue
+        The soft-tissue law of that layer (default
+        :class:`~supportfem.materials.tissue.SoftTissueContact`); needs a thickness.
     name
         Body name (default: the file stem).
 
@@ -116,6 +127,9 @@ def read_body(
     import meshio
 
     unit = check_choice(units, "units", UNITS)
+    uniform = None if tissue_thickness is None else check_positive(tissue_thickness, "tissue_thickness")
+    if tissue is not None and not isinstance(tissue, SoftTissueContact):
+        raise fail("tissue", "a SoftTissueContact or None", type(tissue).__name__)
     p = Path(path)
     if not p.is_file():
         raise MeshReadError(f"Could not read the surface file '{p}': no such file.")
@@ -154,16 +168,19 @@ def read_body(
         first = np.full(len(pts), -1, dtype=np.int64)
         first[inverse[::-1]] = np.arange(len(inverse))[::-1]
         thickness = thickness[first]
+    if uniform is not None:
+        thickness = np.full(len(pts), uniform)
     label = p.stem if name is None else str(name)
     if not check:
-        return TriangulatedBody(pts, tri, tissue_thickness=thickness, name=label, check=False)
+        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
     _check_extent(pts, unit)
-    body = TriangulatedBody(pts, tri, tissue_thickness=thickness, name=label, check=False)
+    body = TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
     _check_surface(body, p, orient)
     if not body.is_oriented():
         body = body.oriented()
     try:
-        return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, name=label, check=True)
+        return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, tissue=tissue, name=label,
+                                check=True)
     except InvalidInputError as exc:
         raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
 

@@ -468,6 +468,10 @@ class PregnantTorso(TriangulatedBody):
         :func:`~supportfem.geometry.growth.abdominal_tissue_thickness` (≈ 11–12 mm) at the
         front, 0.6× at the flanks (Hwang 2021: lateral sites often < 6–7 mm) and 0.8× at the back
         (low trust), blended as ``0.6 + 0.4 sin₊²θ + 0.2 sin₋²θ``.
+    tissue
+        :class:`~supportfem.materials.tissue.SoftTissueContact` (documented parameters): the torso is
+        soft, and :func:`~supportfem.solve_wearing` presses the belt into this layer by default
+        (also on its :meth:`posed` bodies, which keep the thickness and the law).
     bulge_weights
         (n_vertices,) weight of the anterior abdominal wall in the volume-preserving posture
         correction (:mod:`supportfem.geometry.posture`).

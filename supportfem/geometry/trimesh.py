@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
+from ..materials.tissue import SoftTissueContact
 from ._closest import ClosestPointIndex, FacetHit
 from ._meshinput import checked_landmarks, checked_regions, checked_thickness, checked_triangles
 from ._meshinput import frozen as _frozen
@@ -67,6 +68,11 @@ class TriangulatedBody:
         Named vertex sets ``{name: (k,) int}``.
     tissue_thickness
         (n_vertices,) soft-tissue thickness under each vertex [m], or ``None``.
+    tissue
+        The soft-tissue law of the layer of thickness ``tissue_thickness`` (default
+        :class:`~supportfem.materials.tissue.SoftTissueContact` with its documented parameters when
+        a thickness is given); :attr:`tissue` is what :func:`supportfem.solve_wearing` presses the
+        belt into by default. Needs ``tissue_thickness``.
     name
         Free label.
     check
@@ -87,6 +93,7 @@ class TriangulatedBody:
         landmarks: Mapping[str, ArrayLike] | None = None,
         regions: Mapping[str, ArrayLike] | None = None,
         tissue_thickness: ArrayLike | None = None,
+        tissue: SoftTissueContact | None = None,
         name: str = "",
         check: bool = True,
         crease_angle: float = 60.0,
@@ -104,10 +111,29 @@ class TriangulatedBody:
         self.tissue_thickness: FloatArray | None = None
         if tissue_thickness is not None:
             self.tissue_thickness = checked_thickness(tissue_thickness, len(v))
+        if tissue is not None and not isinstance(tissue, SoftTissueContact):
+            raise fail("tissue", "a SoftTissueContact or None", type(tissue).__name__)
+        if tissue is not None and self.tissue_thickness is None:
+            raise fail("tissue", "None for a body without tissue_thickness (give the layer's thickness too)",
+                       tissue)
+        self._tissue = tissue
         self._cache: dict[str, Any] = {}
         self.topology = Topology(t, len(v))
         if check:
             self._check()
+
+    @property
+    def tissue(self) -> SoftTissueContact | None:
+        """What the body is made of under its surface: the soft-tissue law of its layer, or ``None`` (rigid).
+
+        A body with a ``tissue_thickness`` is soft (the law given at construction, else
+        :class:`~supportfem.materials.tissue.SoftTissueContact` with its documented parameters);
+        without one it is rigid. :func:`supportfem.solve_wearing` uses this law as the contact law
+        when none is given (a rigid body gets the penalty law).
+        """
+        if self.tissue_thickness is None:
+            return None
+        return SoftTissueContact() if self._tissue is None else self._tissue
 
     # ------------------------------------------------------------------ validation
     @property
@@ -154,6 +180,7 @@ class TriangulatedBody:
             "landmarks": self.landmarks,
             "regions": self.regions,
             "tissue_thickness": self.tissue_thickness,
+            "tissue": self._tissue,
             "name": self.name,
             "check": True,
             "crease_angle": self.crease_angle,
@@ -328,6 +355,27 @@ class TriangulatedBody:
         if vals.ndim == 1:
             return np.asarray(np.einsum("ni,ni->n", bary, picked))
         return np.asarray(np.einsum("ni,nik->nk", bary, picked))
+
+    def nearest_vertices(self, points: ArrayLike) -> NDArray[np.int64]:
+        """(n,) id of the vertex nearest each of ``points`` (n, 3) [m] (Euclidean, a k-d tree)."""
+        x = check_array(points, "points", shape=(None, 3))
+        if "kdtree" not in self._cache:
+            from scipy.spatial import cKDTree
+
+            self._cache["kdtree"] = cKDTree(self.vertices)
+        _, nearest = self._cache["kdtree"].query(x)
+        return np.asarray(nearest, dtype=np.int64)
+
+    def regions_at(self, points: ArrayLike) -> dict[str, NDArray[np.bool_]]:
+        """Region membership of ``points`` (n, 3) [m]: ``{region: (n,) bool}``.
+
+        A point is in a region when its nearest vertex (:meth:`nearest_vertices`) is; empty for a
+        body without regions.
+        """
+        if not self.regions:
+            return {}
+        nearest = self.nearest_vertices(points)
+        return {name: np.isin(nearest, ids) for name, ids in self.regions.items()}
 
     def tissue_thickness_at(self, query: SurfaceQuery) -> FloatArray | None:
         """(n,) tissue thickness [m] at the feet of ``query``, or ``None`` without thickness data."""

@@ -6,7 +6,8 @@ Pure functions of explicit arrays (SI units) plus thin wrappers that read a
 * :mod:`~supportfem.metrics.pressure` — contact area, mean / peak / percentile pressure,
   fluctuation, dispersion, mean surface pressure gradient;
 * :mod:`~supportfem.metrics.support` — effective support (lift) force and its nodal-force
-  consistency check, support efficiency, coordination error, slip;
+  consistency check, support efficiency, coordination error, slip, the support-target mask
+  of a body (:func:`support_target_mask`);
 * :mod:`~supportfem.metrics.comfort` — :class:`ComfortParameters`, frame and sequence comfort,
   design score, comfort bands, and the reports :func:`frame_metrics`, :func:`zone_metrics`,
   :func:`sequence_metrics`.
@@ -51,6 +52,7 @@ from .support import (
     support_force,
     support_force_consistency,
     support_force_from_nodal_forces,
+    support_target_mask,
 )
 
 __all__ = [
@@ -85,5 +87,6 @@ __all__ = [
     "support_force",
     "support_force_consistency",
     "support_force_from_nodal_forces",
+    "support_target_mask",
     "zone_metrics",
 ]

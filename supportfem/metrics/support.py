@@ -19,7 +19,10 @@ lifts (``F_sup > 0``); on a vertical wall (``n·d = 0``) it only squeezes.
 Body regions
 ------------
 ``Ω_s`` is a node mask (n,). It can also be named: :func:`resolve_support_mask` looks the
-name up in ``result.info`` under the convention
+name up in ``result.node_regions`` — the body's regions under each belt node, which
+:func:`~supportfem.solver.wearing.solve_wearing` records for a body with regions (a
+:class:`~supportfem.geometry.torso.PregnantTorso`: ``support_target``, ``abdomen``, ...) — and
+then in ``result.info`` under the convention
 
 * ``info["node_regions"][name]``: node indices (or an (n,) boolean list) of the belt, or
 * ``info["body_regions"][name]``: vertex ids of the body mesh, together with
@@ -35,7 +38,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_choice, check_positive, check_real, fail
+from .._validation import check_array, check_choice, check_positive, check_real, fail
+from ..geometry.bodies import Body
 from ..solver.result import WearingResult
 from ._surface import as_mask, as_nodal, as_vectors
 from ._surface import lift_direction as _unit_direction
@@ -52,6 +56,7 @@ __all__ = [
     "support_force",
     "support_force_consistency",
     "support_force_from_nodal_forces",
+    "support_target_mask",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -159,15 +164,52 @@ def mask_from_body_region(closest_body_vertex: ArrayLike, region_vertices: Array
     return np.asarray(np.isin(cv, rv), dtype=bool)
 
 
+def support_target_mask(body: Body, points: ArrayLike, *, region: str = "support_target") -> BoolArray | None:
+    """(n,) mask of the points whose nearest body vertex is in the body's ``region``.
+
+    Parameters
+    ----------
+    body
+        A body with ``vertices`` (n_vertices, 3) [m] and ``regions`` ``{name: vertex ids}`` (a
+        :class:`~supportfem.geometry.torso.PregnantTorso` or its posed bodies: ``support_target``
+        is Ω_s, the underside of the bulge).
+    points
+        (n, 3) points on the body [m], e.g. ``result.body_points``.
+    region
+        Name of the region (default ``"support_target"``).
+
+    Returns
+    -------
+    (n,) bool, or ``None`` for a body without that region (then every node counts).
+    """
+    regions = getattr(body, "regions", None) or {}
+    verts = getattr(body, "vertices", None)
+    if not isinstance(region, str) or region not in regions or verts is None:
+        return None
+    pts = check_array(points, "points", shape=(None, 3))
+    nearest_vertices = getattr(body, "nearest_vertices", None)
+    if callable(nearest_vertices):
+        nearest = np.asarray(nearest_vertices(pts))
+    else:
+        from scipy.spatial import cKDTree
+
+        _, nearest = cKDTree(np.asarray(verts, dtype=float)).query(pts)
+    return np.asarray(np.isin(nearest, np.asarray(regions[region])), dtype=bool)
+
+
 def resolve_support_mask(result: WearingResult, support_mask: ArrayLike | str | None) -> BoolArray:
     """The support region ``Ω_s`` of ``result`` as an (n,) boolean mask.
 
-    ``support_mask`` is an (n,) boolean array, ``None`` (every node) or the name of a region
-    stored in ``result.info`` (module docstring for the convention).
+    ``support_mask`` is an (n,) boolean array, ``None`` (every node) or the name of a region:
+    one of ``result.node_regions`` (the body's regions the solve recorded), else one stored in
+    ``result.info`` (module docstring for the convention).
     """
     n = len(result.pressure)
     if not isinstance(support_mask, str):
         return as_mask(support_mask, "support_mask", n)
+    carried = getattr(result, "node_regions", None) or {}
+    if support_mask in carried:
+        return as_mask(carried[support_mask], f"node_regions[{support_mask!r}]", n)
     info: Mapping[str, Any] = result.info
     node_regions = info.get("node_regions", {})
     if support_mask in node_regions:
@@ -185,8 +227,10 @@ def resolve_support_mask(result: WearingResult, support_mask: ArrayLike | str | 
         if cv.shape != (n,):
             raise fail("info['closest_body_vertex']", f"an array of shape ({n},)", f"shape {cv.shape}")
         return mask_from_body_region(cv, np.asarray(body_regions[support_mask]))
-    known = sorted(set(node_regions) | (set(body_regions) if "closest_body_vertex" in info else set()))
-    raise fail("support_mask", "a boolean mask or one of the regions " + repr(known), support_mask)
+    known = sorted(set(carried) | set(node_regions) | (set(body_regions) if "closest_body_vertex" in info else set()))
+    hint = "" if known else (" (this result carries no body regions: solve on a body with regions, e.g. a "
+                             "PregnantTorso or its posed bodies, or pass an (n,) boolean mask)")
+    raise fail("support_mask", "a boolean mask or one of the regions " + repr(known) + hint, support_mask)
 
 
 def result_support_force(

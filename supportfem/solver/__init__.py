@@ -1,6 +1,7 @@
 """Assembly, contact and Newton solvers for worn belts."""
 
 from .contact import NodalContact
+from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
 from .newton import NewtonOptions, NewtonOutcome, newton
@@ -17,6 +18,7 @@ __all__ = [
     "NewtonOutcome",
     "NodalContact",
     "WearingResult",
+    "default_contact",
     "get_linear_solver",
     "newton",
     "pardiso_available",

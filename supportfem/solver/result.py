@@ -69,6 +69,12 @@ class WearingResult:
         donning. ``None`` for results saved before 0.2.
     residual_history
         Residual norms [N], one per Newton iteration.
+    node_regions
+        ``{region: (n,) bool}``: which belt nodes lie on each named region of the body (a node is
+        in a region when the body vertex nearest its closest body point ``body_points`` is;
+        :meth:`~supportfem.geometry.trimesh.TriangulatedBody.regions_at`). Empty for a body
+        without regions. Named masks of the metrics (``support_mask="support_target"``) are
+        looked up here.
     """
 
     status: str
@@ -96,6 +102,7 @@ class WearingResult:
     residual_history: list[float] = field(default_factory=list)
     load_steps: int = 0
     info: dict[str, Any] = field(default_factory=dict)
+    node_regions: dict[str, BoolArray] = field(default_factory=dict)
 
     @property
     def converged(self) -> bool:
@@ -137,6 +144,10 @@ class WearingResult:
                 arrays["info_json"] = np.array(json.dumps(value, default=float))
             elif f.name == "zone_names":
                 arrays[f.name] = np.array(list(value), dtype=str)
+            elif f.name == "node_regions":
+                arrays["node_region_names"] = np.array(list(value), dtype=str)
+                for k, mask in enumerate(value.values()):
+                    arrays[f"node_region_{k}"] = np.asarray(mask, dtype=bool)
             elif value is None:
                 continue
             else:
@@ -164,6 +175,9 @@ class WearingResult:
                 kwargs["info"] = json.loads(str(data["info_json"])) if "info_json" in data else {}
             elif f.name == "zone_names":
                 kwargs[f.name] = tuple(str(s) for s in data[f.name])
+            elif f.name == "node_regions":
+                names = [str(s) for s in data["node_region_names"]] if "node_region_names" in data else []
+                kwargs[f.name] = {name: np.array(data[f"node_region_{k}"], dtype=bool) for k, name in enumerate(names)}
             elif f.name in ("status",):
                 kwargs[f.name] = str(data[f.name])
             elif f.name in ("iterations", "load_steps"):

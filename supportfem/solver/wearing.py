@@ -28,9 +28,9 @@ slid along the body by more than ``max_drift`` — there is no static equilibriu
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -39,14 +39,16 @@ from .._validation import check_array, check_int, check_positive, check_real, fa
 from ..errors import ConvergenceError, ExtrapolationWarning
 from ..geometry.bodies import Body
 from ..geometry.pattern import Band, PatternMesh
-from ..materials.contact_law import NormalContactLaw, PenaltyContact
+from ..materials.contact_law import NormalContactLaw
 from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
+from .default_contact import default_contact
 from .hold import ColumnHold, pattern_columns
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .newton import NewtonOptions, NewtonOutcome, newton
 from .placement import place_on_body
+from .progress import ProgressCallback, progress_reporter
 from .result import WearingResult
 from .steps import WearingProblem, coulomb_fixed_point
 
@@ -90,9 +92,6 @@ class PatternLike(Protocol):
 
 class ElasticFieldLike(Protocol):
     def evaluate(self, uv: FloatArray) -> FloatArray: ...
-
-
-ProgressCallback = Callable[[str, dict[str, Any]], None]
 
 
 @dataclass(frozen=True)
@@ -139,7 +138,7 @@ def solve_wearing(
     max_iterations: int = 60,
     coulomb_rtol: float = 1e-6,
     trust_radius: float | None = None,
-    progress: ProgressCallback | None = None,
+    progress: bool | ProgressCallback | None = None,
 ) -> WearingResult:
     """Wear ``band`` made of ``fabric`` on ``body`` and return the static equilibrium.
 
@@ -151,7 +150,7 @@ def solve_wearing(
     fabric
         The fabric (membrane law).
     body
-        The body surface.
+        The body surface; its ``tissue`` (if it has one) is the default contact law.
     friction
         Coulomb coefficient μ ≥ 0 between belt and skin (default: ``fabric.skin_friction``).
     element_size
@@ -162,8 +161,13 @@ def solve_wearing(
         Level ``e(u, v) > 0`` scaling the fabric's energy (``evaluate(uv) -> levels``), at element
         centroids; ``None`` = 1 everywhere.
     contact
-        Normal contact law; default :class:`PenaltyContact` with ``k = 100 Y / h²`` and a smooth
-        onset over ``10⁻⁴ h``.
+        Normal contact law; default: the body's own soft tissue (``body.tissue``: a
+        :class:`~supportfem.geometry.torso.PregnantTorso`, its posed bodies and any
+        :class:`~supportfem.geometry.trimesh.TriangulatedBody` with a ``tissue_thickness`` have
+        :class:`~supportfem.materials.tissue.SoftTissueContact`), else — a rigid body, such as the
+        analytic verification bodies — :class:`~supportfem.materials.contact_law.PenaltyContact`
+        with ``k = 100 Y / h²`` and a smooth onset over ``10⁻⁴ h``
+        (:func:`~supportfem.solver.default_contact.default_contact`).
     tangential_stiffness
         Stick stiffness ``k_t`` [Pa/m] (default: the contact law's ``shear_stiffness()`` if it has
         one — the soft-tissue law does — else the penalty stiffness ``100 Y / h²``).
@@ -240,7 +244,9 @@ def solve_wearing(
         them the radius only slowed a belt that must still slide (1 cm uniform/walking: > 400 s,
         against 64.8 s limited on the first solve only and 166.0 s unlimited).
     progress
-        Called as ``progress(event, info)`` after every load step.
+        ``True``: a progress bar (tqdm, on stderr) of the load steps with the Newton iterations so
+        far. A callable is called as ``progress("load step", info)`` after every load step.
+        ``None`` / ``False`` (default): silent.
 
     Returns
     -------
@@ -272,9 +278,10 @@ def solve_wearing(
         trust = float("inf")
     else:
         trust = check_positive(trust_radius, "trust_radius")
+    if contact is None:
+        contact = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus))
     if continuation is None:
-        law_for_defaults = PenaltyContact if contact is None else contact
-        continuation = tuple(getattr(law_for_defaults, "continuation", (1e-2, 1e-1, 1.0)))
+        continuation = tuple(getattr(contact, "continuation", (1e-2, 1e-1, 1.0)))
     cont = [check_positive(c, "continuation") for c in continuation]
     if donning not in ("held", "free"):
         raise fail("donning", "'held' or 'free'", donning)
@@ -293,6 +300,7 @@ def solve_wearing(
     else:
         raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
     solve = get_linear_solver(linear_solver)
+    report = progress_reporter(progress)
 
     level = None
     if elastic_field is not None:
@@ -359,7 +367,7 @@ def solve_wearing(
     # ---- contact -------------------------------------------------------------------------
     modulus = float(fabric.law.reference_modulus)
     k_pen = 100.0 * modulus / h**2
-    base_law: NormalContactLaw = PenaltyContact(k_pen, onset=1e-4 * h) if contact is None else contact
+    base_law: NormalContactLaw = contact
     if tangential_stiffness is not None:
         kt = check_positive(tangential_stiffness, "tangential_stiffness")
     elif callable(shear := getattr(contact, "shear_stiffness", None)):
@@ -400,6 +408,7 @@ def solve_wearing(
     reference = x0.copy()  # positions the drift is measured from (the donned state once released)
 
     def drift(xf: FloatArray) -> str:
+        report.iteration()  # called after every accepted Newton step
         ev = problem.last
         if ev is None or problem.hold is not None:
             return ""
@@ -425,7 +434,7 @@ def solve_wearing(
     step_index = 0
     # trial states inside the iterations may stretch the fabric beyond its curves; only the
     # final state is checked against the curves' extrapolation policy (below)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), report.running(total=len(queue)):
         warnings.simplefilter("ignore", ExtrapolationWarning)
         while queue:
             step = queue[0]
@@ -527,10 +536,9 @@ def solve_wearing(
             done = step
             queue.pop(0)
             step_index += 1
-            if progress is not None:
-                progress("load step", {"step": step_index, "contact_factor": step.contact, "load_factor": step.load,
-                                       "hold_released": max(step.release, 0.0), "iterations": out.iterations,
-                                       "residual": out.history[-1] if out.history else 0.0})
+            report.step({"step": step_index, "contact_factor": step.contact, "load_factor": step.load,
+                         "hold_released": max(step.release, 0.0), "iterations": out.iterations,
+                         "residual": out.history[-1] if out.history else 0.0}, remaining=len(queue))
 
     xs = x.reshape(-1, 3)
     fabric.law.energy_derivatives(kernel.cauchy_green(xs))  # warns if the final state extrapolates
@@ -545,6 +553,7 @@ def solve_wearing(
         status = "no contact"
     lam, tension, state = kernel.principal_response(xs)
     contact_force = ev.normal_force[:, None] * ev.query.normal + ev.friction_force
+    regions_at = getattr(body, "regions_at", None)  # the body's named regions under each node
     return WearingResult(
         status=status,
         iterations=iterations,
@@ -570,8 +579,10 @@ def solve_wearing(
         zone_names=tuple(pattern.zone_names),
         residual_history=history,
         load_steps=step_index,
+        node_regions=dict(regions_at(ev.query.closest)) if callable(regions_at) else {},
         info={"friction": mu, "element_size": h, "height": z0, "penalty_stiffness": k_pen,
-              "tangential_stiffness": kt, "linear_solver": linear_solver, "drift_limit": drift_limit,
+              "tangential_stiffness": kt, "contact_law": type(base_law).__name__,
+              "linear_solver": linear_solver, "drift_limit": drift_limit,
               "donning": "held" if held else "free",
               # max |r| [N] of the settled (donned) state, friction's reference (NaN unless held)
               "settle_residual": settle_residual,
