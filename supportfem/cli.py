@@ -218,7 +218,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _wear(args: argparse.Namespace) -> int:
-    from .metrics.comfort import frame_metrics
+    from .metrics import frame_metrics, support_target_mask
     from .solver.wearing import solve_wearing
 
     s = _settings(args)
@@ -238,7 +238,8 @@ def _wear(args: argparse.Namespace) -> int:
         kw["friction"] = args.friction
     show = not args.no_progress and sys.stderr.isatty()
     result = solve_wearing(design.pattern, design.fabric, body, progress=show, **kw)
-    m = frame_metrics(result, support_mask="support_target", body_load=torso.abdominal_load)
+    m = frame_metrics(result, support_mask=support_target_mask(body, result.body_points),
+                      body_load=torso.abdominal_load)
     p = result.pressure_kpa[result.in_contact]
     lo, hi = (float(p.min()), float(p.max())) if p.size else (0.0, 0.0)
     print(f"{args.scheme} / {args.posture}: status {result.status}, {result.iterations} Newton iterations, "
