@@ -22,7 +22,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 import supportfem as sf
-from supportfem._executors import support_target_mask
+from supportfem.metrics import support_target_mask
 from supportfem.metrics.support import support_force, support_force_from_nodal_forces
 from supportfem.study import default_designs
 
