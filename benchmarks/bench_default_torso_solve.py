@@ -19,17 +19,19 @@ import supportfem as sf
 
 
 def run(resolution: float, element_size: float) -> dict[str, float | str]:
-    """One timed solve; returns the build and solve times [s], iterations and status."""
+    """One timed solve; returns the build and solve wall times and the solve's CPU time (all threads) [s],
+    iterations and status."""
     t0 = time.perf_counter()
     torso = sf.PregnantTorso(30, 1.63, 65, resolution=resolution)
     body = torso.posed("standing")
     width = 0.14
     z = torso.symphysis_height + sf.Placement().clearance + 0.5 * width
     band = sf.Band(length=torso.girth_at(z) / 1.15, width=width)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     res = sf.solve_wearing(band, sf.FABRICS["power_net"], body, element_size=element_size, height=z)
-    t2 = time.perf_counter()
-    return {"build_s": t1 - t0, "solve_s": t2 - t1, "iterations": res.iterations, "status": res.status,
+    t2, c2 = time.perf_counter(), time.process_time()
+    return {"build_s": t1 - t0, "solve_s": t2 - t1, "solve_cpu_s": c2 - c1, "iterations": res.iterations,
+            "status": res.status,
             "final_step": str(res.info["final_step"]), "contact_law": str(res.info["contact_law"]),
             "peak_kPa": float(res.pressure_kpa.max())}
 
@@ -43,7 +45,8 @@ def main() -> None:
         load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
         out = run(r, args.element_size)
         print(f"torso {r * 1e3:g} mm, belt {args.element_size * 1e2:g} cm (load average {load:.1f}): "
-              f"build {out['build_s']:.1f} s, solve {out['solve_s']:.1f} s, {out['iterations']} Newton iterations, "
+              f"build {out['build_s']:.1f} s, solve {out['solve_s']:.1f} s (CPU {out['solve_cpu_s']:.1f} s), "
+              f"{out['iterations']} Newton iterations, "
               f"{out['status']} ({out['final_step']}), {out['contact_law']}, peak {out['peak_kPa']:.3g} kPa")
 
 
