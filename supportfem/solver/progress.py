@@ -46,10 +46,18 @@ class _Reporter:
             except ImportError as exc:  # pragma: no cover - tqdm is a runtime dependency
                 raise MissingDependencyError(
                     "progress=True needs tqdm: pip install tqdm (a dependency of supportfem)") from exc
+            import os
+            import shutil
             import sys
 
-            self.bar = tqdm(total=total, desc=self.description, unit="step", file=sys.stderr, leave=True,
-                            dynamic_ncols=True)
+            try:  # a terminal that reports a zero size (some ptys) would hide tqdm's bar
+                cols, rows = os.get_terminal_size(sys.stderr.fileno())
+            except (AttributeError, OSError, ValueError):
+                cols = rows = 0
+            fallback = shutil.get_terminal_size()
+            size: dict[str, Any] = ({"dynamic_ncols": True} if cols > 0 and rows > 0
+                                    else {"ncols": fallback.columns, "nrows": fallback.lines})
+            self.bar = tqdm(total=total, desc=self.description, unit="step", file=sys.stderr, leave=True, **size)
         try:
             yield self
         finally:
