@@ -42,7 +42,7 @@ from ..geometry.pattern import Band, PatternMesh
 from ..materials.contact_law import NormalContactLaw
 from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
-from .default_contact import default_contact
+from .default_contact import default_contact, penalty_stiffness
 from .hold import ColumnHold, pattern_columns
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
@@ -366,7 +366,7 @@ def solve_wearing(
 
     # ---- contact -------------------------------------------------------------------------
     modulus = float(fabric.law.reference_modulus)
-    k_pen = 100.0 * modulus / h**2
+    k_pen = penalty_stiffness(modulus, h)  # of the rigid default, the donning hold and the stick fallback
     base_law: NormalContactLaw = contact
     if tangential_stiffness is not None:
         kt = check_positive(tangential_stiffness, "tangential_stiffness")
