@@ -4,11 +4,19 @@ A :class:`StudyTask` carries everything one solve needs (the design, a body reci
 function and options); :func:`run_task` solves it in whatever process the executor chose and
 returns a JSON-able record, never raising for a failed solve. Torsos are rebuilt from their
 recipe in each worker and cached there (one at a time), so tasks stay small to pickle.
+
+:func:`process_pool` is the local pool of a study: its workers end when the process that
+started them dies (``prctl(PR_SET_PDEATHSIG)`` on Linux, and on every platform a thread that
+watches the parent process id), so a killed study leaves no solver running on.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -23,15 +31,21 @@ from .design import BeltDesign
 from .geometry.bodies import Body
 from .geometry.posture import PostureState
 from .geometry.torso import PregnantTorso
+from .io import write_vtu
 from .metrics.comfort import DEFAULT, ComfortParameters
 
-__all__ = ["SerialExecutor", "StudyTask", "make_runner", "run_task", "support_target_mask"]
+__all__ = ["SerialExecutor", "StudyTask", "dask_executor", "make_runner", "process_pool", "run_task",
+           "support_target_mask"]
 
 SolveFunction = Callable[..., Any]
 
 # ---------------------------------------------------------------------------------------------- executors
 class SerialExecutor(Executor):
-    """An executor that runs each task at once in the calling process (for tests and debugging)."""
+    """An executor that runs each task at once in the calling process (for tests and debugging).
+
+    :func:`~supportfem.study.compare_schemes` does not submit to it: given this executor (or
+    ``"serial"``) it runs the tasks one after the other itself and journals each as it finishes.
+    """
 
     def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future[Any]:
         fut: Future[Any] = Future()
@@ -163,6 +177,35 @@ def _initial_positions(task: StudyTask, worn: Body, kw: Mapping[str, Any]) -> An
     return place_on_body(task.design.mesh(float(kw["element_size"])), worn, height=float(kw["height"]))
 
 
+def diagnostics(outcome: Any) -> dict[str, Any]:
+    """How a solve ended, for the convergence report: from a result or a raised exception.
+
+    Keys: ``last_residual_N`` (the last Newton residual norm [N], ``None`` if unknown),
+    ``iterations`` (Newton iterations: all of a result, those of the failed load step of a
+    :class:`~supportfem.errors.ConvergenceError`), ``load_step`` (the failed load step, 0-based;
+    for a result the number of load steps done) and, for a result, ``final_residual`` and
+    ``final_step`` of its ``info``; for an error, its ``remedy``.
+    """
+    from .errors import ConvergenceError
+
+    def last(history: Any) -> float | None:
+        values = list(history or [])
+        return float(values[-1]) if values else None
+
+    if isinstance(outcome, BaseException):
+        if isinstance(outcome, ConvergenceError):
+            return {"last_residual_N": last(outcome.residual_history), "load_step": outcome.load_step,
+                    "iterations": len(outcome.residual_history), "remedy": outcome.remedy}
+        return {"last_residual_N": None, "load_step": None, "iterations": None}
+    info = getattr(outcome, "info", None) or {}
+    final = info.get("final_residual")
+    return {"last_residual_N": last(getattr(outcome, "residual_history", None)),
+            "load_step": int(getattr(outcome, "load_steps", 0)),
+            "iterations": int(getattr(outcome, "iterations", 0)),
+            "final_residual": None if final is None else float(final),
+            "final_step": info.get("final_step")}
+
+
 def run_task(task: StudyTask) -> dict[str, Any]:
     """Solve one task and return its record (never raises for a failed solve).
 
@@ -171,11 +214,13 @@ def run_task(task: StudyTask) -> dict[str, Any]:
     dict
         ``key``, ``subject``, ``posture``, ``scheme``, ``status`` (the result's status or
         ``"failed"``), ``error`` (``"ExceptionType: message"`` or ``""``), ``metrics``
-        ({name: value}, empty when failed), ``seconds`` (wall time) and ``files`` (written paths).
+        ({name: value}, empty when failed), ``diagnostics`` (:func:`diagnostics`), ``seconds``
+        (wall time) and ``files`` (written paths).
     """
     t0 = time.perf_counter()
     rec: dict[str, Any] = {"key": task.key, "subject": task.subject, "posture": task.posture,
-                           "scheme": task.scheme, "status": "failed", "error": "", "metrics": {}, "files": []}
+                           "scheme": task.scheme, "status": "failed", "error": "", "metrics": {},
+                           "diagnostics": {}, "files": []}
     try:
         body = task.body.build()
         if task.posture_state is not None:
@@ -188,6 +233,7 @@ def run_task(task: StudyTask) -> dict[str, Any]:
         kw = dict(task.solve_options)
         kw.update(task.design.wear_kwargs(worn))
         result = task.solve(task.design.pattern, task.design.fabric, worn, **kw)
+        rec["diagnostics"] = diagnostics(result)
         x0 = result.donned_positions if result.donned_positions is not None else _initial_positions(task, worn, kw)
         if x0 is not None and np.shape(x0) != np.shape(result.positions):
             x0 = None
@@ -198,15 +244,79 @@ def run_task(task: StudyTask) -> dict[str, Any]:
             if "npz" in task.save_states:
                 rec["files"].append(str(result.save(stem.with_suffix(".npz"))))
             if "vtu" in task.save_states:
-                result.to_meshio().write(str(stem.with_suffix(".vtu")))
-                rec["files"].append(str(stem.with_suffix(".vtu")))
+                rec["files"].append(str(write_vtu(result.to_meshio(), stem.with_suffix(".vtu"))))
     except Exception as exc:
         rec["status"] = "failed"
         rec["metrics"] = {}
         rec["error"] = f"{type(exc).__name__}: {exc}"
+        rec["diagnostics"] = diagnostics(exc)
     rec["seconds"] = time.perf_counter() - t0
     return rec
 
+
+
+# ---------------------------------------------------------------------------------------------- local pool
+_PR_SET_PDEATHSIG = 1
+_WATCH_PERIOD = 0.25  # [s] how often a worker looks whether its parent is still there
+
+
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(_WATCH_PERIOD)
+    os._exit(1)  # the process that started this worker is gone: nobody will read the result
+
+
+def _die_with_parent() -> None:
+    """Worker initializer: end this process when its parent process ends (see the module docstring)."""
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watcher thread does it
+            pass
+    if parent == 1:  # the parent died before this worker got here
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), name="supportfem-parent-watch", daemon=True).start()
+
+
+def process_pool(max_workers: int) -> ProcessPoolExecutor:
+    """A local :class:`ProcessPoolExecutor` whose workers end with the process that made it."""
+    return ProcessPoolExecutor(max_workers=max_workers, initializer=_die_with_parent)
+
+
+def dask_executor(address: str, *, timeout: float = 30.0) -> tuple[Executor, Callable[[], None]]:
+    """A :class:`concurrent.futures.Executor` on the dask.distributed scheduler at ``address``.
+
+    Returns ``(executor, close)``: ``client.get_executor()`` of a new ``distributed.Client`` and
+    the client's ``close``. The study, and so its journal, stays in this process; the workers
+    need supportfem installed. Needs the ``distributed`` extra.
+
+    Raises
+    ------
+    MissingDependencyError
+        dask.distributed is not installed.
+    InvalidInputError
+        No scheduler answers at ``address`` within ``timeout`` seconds.
+    """
+    from .errors import MissingDependencyError
+
+    if not isinstance(address, str) or not address:
+        raise fail("scheduler", "the address of a dask scheduler (e.g. 'tcp://10.0.0.5:8786')", address)
+    try:
+        import distributed
+    except ImportError as exc:
+        raise MissingDependencyError(
+            "Running on a cluster needs dask.distributed: pip install 'supportfem[distributed]'.") from exc
+    client_type: Any = distributed.Client
+    try:
+        client: Any = client_type(address, timeout=timeout)
+    except (OSError, ValueError, TypeError) as exc:
+        raise fail("scheduler", "the address of a running dask scheduler",
+                   f"{address!r} ({type(exc).__name__}: {exc})") from exc
+    executor: Executor = client.get_executor()
+    close: Callable[[], None] = client.close
+    return executor, close
 
 
 @dataclass
@@ -215,11 +325,16 @@ class _Runner:
     own: bool = False
     futures: dict[Future[Any], StudyTask] = field(default_factory=dict)
 
+    @property
+    def serial(self) -> bool:
+        """Run the tasks in this process, one after the other."""
+        return isinstance(self.executor, SerialExecutor)
+
 
 def make_runner(executor: Any, n_tasks: int) -> _Runner:
     if executor is None:
         workers = max(1, min(n_tasks, os.cpu_count() or 1))
-        return _Runner(ProcessPoolExecutor(max_workers=workers), own=True)
+        return _Runner(process_pool(workers), own=True)
     if isinstance(executor, str):
         check_choice(executor, "executor", ("serial",))
         return _Runner(SerialExecutor(), own=True)

@@ -75,8 +75,19 @@ def _parser() -> argparse.ArgumentParser:
                    help="parallel solver processes (default: one per core; 1 = run in this process)")
     c.add_argument("--postures", default=",".join(_POSTURES),
                    help="comma-separated postures (default standing,walking,turning,sitting)")
-    c.add_argument("--fresh", action="store_true", help="recompute everything instead of resuming from --out")
+    c.add_argument("--fresh", action="store_true",
+                   help="recompute everything instead of resuming from --out (needed to reuse an --out written "
+                        "with other settings)")
     c.add_argument("--no-plots", action="store_true", help="skip the pressure maps")
+    c.add_argument("--population", type=int, default=None, metavar="N",
+                   help="compare over N subjects sampled over the published cohort's ranges (24-34 weeks, "
+                        "1.55-1.72 m, 54-76 kg) instead of one torso (--week/--height/--mass are then not used): "
+                        "table of mean ± SD, per-subject rows in the CSV, a convergence report; no maps or state "
+                        "files")
+    c.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the --population sample (default 0)")
+    c.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run the solves on a dask.distributed cluster (e.g. tcp://10.0.0.5:8786; needs the "
+                        "'distributed' extra); the resume journal stays on this machine")
     _body_options(c)
     w = sub.add_parser("wear", help="wear one design in one posture and print its pressure range",
                        description="Solve one reference scheme on the torso in one posture; print the pressure range "
@@ -104,13 +115,18 @@ def _settings(args: argparse.Namespace) -> dict[str, float]:
     return {"element_size": h, "resolution": res}
 
 
-def _torso_and_designs(args: argparse.Namespace, res: float) -> tuple[Any, dict[str, Any]]:
-    from .geometry.torso import PregnantTorso
+def _check_fabric(args: argparse.Namespace) -> None:
     from .materials.library import FABRICS
-    from .study import default_designs
 
     if args.fabric not in FABRICS:
         raise _BadInput(f"--fabric must be one of {', '.join(FABRICS)}. Got {args.fabric!r}.")
+
+
+def _torso_and_designs(args: argparse.Namespace, res: float) -> tuple[Any, dict[str, Any]]:
+    from .geometry.torso import PregnantTorso
+    from .study import default_designs
+
+    _check_fabric(args)
     torso = PregnantTorso(args.week, args.height, args.mass, resolution=res)
     return torso, default_designs(torso, fabric=args.fabric, prestretch=args.prestretch)
 
@@ -159,9 +175,29 @@ def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any) -> int:
     return n
 
 
+def _executor(args: argparse.Namespace) -> tuple[Any, Any]:
+    """(executor for compare_schemes, function closing it afterwards or None)."""
+    if args.scheduler is not None:
+        if args.jobs is not None:
+            raise _BadInput(f"--jobs and --scheduler exclude each other (the cluster has its workers). "
+                            f"Got --jobs {args.jobs}.")
+        from .study import dask_executor
+
+        return dask_executor(args.scheduler)
+    if args.jobs == 1:
+        return "serial", None
+    if args.jobs is not None:
+        from .study import process_pool
+
+        pool = process_pool(args.jobs)
+        return pool, pool.shutdown
+    return None, None
+
+
 def _compare(args: argparse.Namespace) -> int:
-    from .io import read_records
-    from .study import compare_schemes
+    from .io import read_records, write_vtu
+    from .journal import atomic_write
+    from .study import compare_population, compare_schemes
 
     s = _settings(args)
     postures = [p.strip() for p in args.postures.split(",") if p.strip()]
@@ -170,48 +206,72 @@ def _compare(args: argparse.Namespace) -> int:
         raise _BadInput(f"--postures must be a comma-separated list of {', '.join(_POSTURES)}. Got {args.postures!r}.")
     if args.jobs is not None and args.jobs < 1:
         raise _BadInput(f"--jobs must be at least 1. Got {args.jobs}.")
+    if args.population is not None and args.population < 1:
+        raise _BadInput(f"--population must be at least 1. Got {args.population}.")
+    if args.seed < 0:
+        raise _BadInput(f"--seed must be a non-negative integer. Got {args.seed}.")
     t0 = time.perf_counter()
-    torso, designs = _torso_and_designs(args, s["resolution"])
+    population = args.population is not None
+    if population:
+        _check_fabric(args)
+    else:
+        torso, designs = _torso_and_designs(args, s["resolution"])
     out = Path(args.out)
-    executor: Any = None
-    if args.jobs == 1:
-        executor = "serial"
-    elif args.jobs is not None:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=args.jobs)
+    executor, closer = _executor(args)
+    common: dict[str, Any] = {"element_size": s["element_size"], "friction": args.friction, "executor": executor,
+                              "out_dir": out, "resume": not args.fresh, "progress": _progress(t0)}
     try:
-        table = compare_schemes(torso, designs, postures, element_size=s["element_size"], friction=args.friction,
-                                executor=executor, out_dir=out, resume=not args.fresh, save_states=("npz", "vtu"),
-                                progress=_progress(t0))
+        if population:
+            table = compare_population(args.population, seed=args.seed, fabric=args.fabric,
+                                       prestretch=args.prestretch, postures=postures,
+                                       torso_resolution=s["resolution"], **common)
+        else:
+            table = compare_schemes(torso, designs, postures, save_states=("npz", "vtu"), **common)
     finally:
-        if executor is not None and executor != "serial":
-            executor.shutdown()
+        if closer is not None:
+            closer()
     csv_path = table.save(out / "comparison.csv")
-    import meshio
-
-    for p in postures:
-        body = torso.posed(p)
-        meshio.Mesh(body.vertices, [("triangle", body.triangles)]).write(str(out / f"body_{p}.vtu"))
+    report = table.format_convergence()
+    with atomic_write(out / "convergence.txt") as fh:
+        fh.write(report + "\n")
     n_maps = 0
-    if not args.no_plots:
-        try:
-            n_maps = _plots(out, read_records(out / "results.jsonl"), torso)
-        except MissingDependencyError as exc:
-            print(f"note: no pressure maps: {exc}", file=sys.stderr)
-    print(f"supportfem compare: {torso!r}; element size {s['element_size']:g} m; fabric {args.fabric}; "
-          f"pre-stretch {args.prestretch:g}")
+    if not population:
+        for p in postures:
+            body = torso.posed(p)
+            import meshio
+
+            write_vtu(meshio.Mesh(body.vertices, [("triangle", body.triangles)]), out / f"body_{p}.vtu")
+        if not args.no_plots:
+            try:
+                n_maps = _plots(out, read_records(out / "results.jsonl"), torso)
+            except MissingDependencyError as exc:
+                print(f"note: no pressure maps: {exc}", file=sys.stderr)
+    if population:
+        print(f"supportfem compare: population of {args.population} (seed {args.seed}; 24-34 weeks, 1.55-1.72 m, "
+              f"54-76 kg), torso resolution {s['resolution']:g} m; element size {s['element_size']:g} m; "
+              f"fabric {args.fabric}; pre-stretch {args.prestretch:g}")
+        print()
+        print(f"Comparison (mean ± SD over {len(table.subjects)} subjects x {len(table.postures)} postures):")
+        print(table.format_summary(spread=True))
+    else:
+        print(f"supportfem compare: {torso!r}; element size {s['element_size']:g} m; fabric {args.fabric}; "
+              f"pre-stretch {args.prestretch:g}")
+        print()
+        print("Comparison (mean over postures):")
+        print(table.format_summary())
+        print()
+        print(_posture_table(table))
     print()
-    print("Comparison (mean over postures):")
-    print(table.format_summary())
+    print("Convergence: " + report)
     print()
-    print(_posture_table(table))
-    print()
-    print(f"wrote {csv_path}, {n_maps} pressure maps in {out / 'maps'}, VTU files in {out}")
+    if population:
+        print(f"wrote {csv_path} (per-subject rows) and {out / 'convergence.txt'}")
+    else:
+        print(f"wrote {csv_path}, {n_maps} pressure maps in {out / 'maps'}, VTU files in {out}")
     print(f"total time {time.perf_counter() - t0:.1f} s")
     failed = table.failures()
     for row in failed:
-        print(f"FAILED {row['scheme']} / {row['posture']}: {row['error']}", file=sys.stderr)
+        print(f"FAILED {row['subject']} / {row['scheme']} / {row['posture']}: {row['error']}", file=sys.stderr)
     return 1 if failed else 0
 
 
@@ -249,7 +309,9 @@ def _wear(args: argparse.Namespace) -> int:
         if args.save.endswith(".npz"):
             result.save(args.save)
         else:
-            result.to_meshio().write(args.save)
+            from .io import write_vtu
+
+            write_vtu(result.to_meshio(), args.save)
         print(f"wrote {args.save}")
     return 0 if result.converged or result.status == "no contact" else 1
 

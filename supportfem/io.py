@@ -23,12 +23,15 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
+import threading
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from ._validation import fail
 from .errors import InvalidInputError
+from .journal import atomic_write
 
 __all__ = ["COLUMNS", "SUMMARY_METRICS", "ComparisonTable", "append_record", "read_records", "records_to_rows"]
 
@@ -70,10 +73,15 @@ class ComparisonTable:
     ----------
     rows
         Mappings with the keys of :data:`COLUMNS`.
+    tasks
+        The task records the rows came from (``subject``, ``posture``, ``scheme``, ``status``,
+        ``error``, ``diagnostics``, ``seconds``; without ``metrics``), for
+        :meth:`convergence`; not written by :meth:`save`.
     """
 
-    def __init__(self, rows: Iterable[Mapping[str, Any]] = ()) -> None:
+    def __init__(self, rows: Iterable[Mapping[str, Any]] = (), *, tasks: Iterable[Mapping[str, Any]] = ()) -> None:
         self.rows: list[Row] = [_clean_row(r, "rows") for r in rows]
+        self.tasks: list[Row] = [{k: v for k, v in t.items() if k != "metrics"} for t in tasks]
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -133,11 +141,15 @@ class ComparisonTable:
                 case[r["metric"]] = float(r["value"])
         return list(cases.values())
 
-    def summary(self, metrics: Sequence[str] | None = None) -> list[Row]:
+    def summary(self, metrics: Sequence[str] | None = None, *, spread: bool = False) -> list[Row]:
         """Per scheme, each metric averaged over postures and subjects (the published comparison).
 
-        Only solves whose status is in :data:`USABLE_STATUSES` enter the means. Each dict has
-        ``scheme``, one key per metric (NaN if no usable solve), ``n_used`` and ``n_cases``.
+        Only solves whose status is in :data:`USABLE_STATUSES` (a converged static state, with or
+        without contact) enter the means; the others (failed solves, sliding belts) are counted
+        as left out. Each dict has ``scheme``, one key per metric (NaN if no usable solve),
+        ``n_used``, ``n_cases``, ``n_left_out`` (``n_cases - n_used``) and ``left_out``
+        ({status: count} of the left-out solves). With ``spread``, also ``"<metric>_sd"``: the
+        sample standard deviation (``ddof = 1``; NaN below two values) over the same solves.
         ``metrics`` default: those of :data:`SUMMARY_METRICS`.
         """
         names = [m for m, _ in SUMMARY_METRICS] if metrics is None else list(metrics)
@@ -150,36 +162,118 @@ class ComparisonTable:
             for m in names:
                 vals = [float(c.get(m, float("nan"))) for c in used]
                 vals = [v for v in vals if math.isfinite(v)]
-                row[m] = sum(vals) / len(vals) if vals else float("nan")
+                mean = sum(vals) / len(vals) if vals else float("nan")
+                row[m] = mean
+                if spread:
+                    row[f"{m}_sd"] = (math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1))
+                                      if len(vals) > 1 else float("nan"))
+            left: dict[str, int] = {}
+            for c in cases:
+                if c["status"] not in USABLE_STATUSES:
+                    left[c["status"]] = left.get(c["status"], 0) + 1
             row["n_used"] = len(used)
             row["n_cases"] = len(cases)
+            row["n_left_out"] = len(cases) - len(used)
+            row["left_out"] = left
             out.append(row)
         return out
 
-    def format_summary(self) -> str:
-        """:meth:`summary` as a fixed-width text table (for printing by an application)."""
+    def format_summary(self, *, spread: bool = False) -> str:
+        """:meth:`summary` as a fixed-width text table (for printing by an application).
+
+        The ``solved`` column gives the solves in the means out of all; a closing line says how
+        many solves were left out of the means and why (their statuses). With ``spread`` each
+        cell is ``mean ± standard deviation``.
+        """
         heads = ["scheme"] + [h for _, h in SUMMARY_METRICS] + ["solved"]
         lines = []
-        for row in self.summary():
-            cells = [row["scheme"]] + [f"{row[m]:.3g}" if math.isfinite(row[m]) else "-" for m, _ in SUMMARY_METRICS]
+        summary = self.summary(spread=spread)
+
+        def cell(row: Row, m: str) -> str:
+            if not math.isfinite(row[m]):
+                return "-"
+            if spread:
+                sd = row[f"{m}_sd"]
+                return f"{row[m]:.3g} ± {sd:.2g}" if math.isfinite(sd) else f"{row[m]:.3g} ± -"
+            return f"{row[m]:.3g}"
+
+        for row in summary:
+            cells = [row["scheme"]] + [cell(row, m) for m, _ in SUMMARY_METRICS]
             lines.append([*cells, f"{row['n_used']}/{row['n_cases']}"])
         widths = [max(len(h), *(len(r[k]) for r in lines)) if lines else len(h) for k, h in enumerate(heads)]
         fmt = "  ".join(f"{{:<{w}}}" if k == 0 else f"{{:>{w}}}" for k, w in enumerate(widths))
-        return "\n".join([fmt.format(*heads), fmt.format(*("-" * w for w in widths))] + [fmt.format(*r) for r in lines])
+        text = [fmt.format(*heads), fmt.format(*("-" * w for w in widths))] + [fmt.format(*r) for r in lines]
+        left = sum(r["n_left_out"] for r in summary)
+        total = sum(r["n_cases"] for r in summary)
+        if left:
+            why: dict[str, int] = {}
+            for r in summary:
+                for status, k in r["left_out"].items():
+                    why[status] = why.get(status, 0) + k
+            reasons = ", ".join(f"{k} {status}" for status, k in why.items())
+            text.append(f"{left} of {total} solves left out of the means ({reasons}); only converged solves count.")
+        else:
+            text.append(f"all {total} solves converged and are in the means.")
+        return "\n".join(text)
+
+    def convergence(self) -> list[Row]:
+        """The solves that did not reach a usable state, with their diagnostics.
+
+        One dict per such task (status not in :data:`USABLE_STATUSES`): ``subject``, ``posture``,
+        ``scheme``, ``status``, ``error`` and, when the table was made by
+        :func:`~supportfem.study.compare_schemes`, the task's ``diagnostics``
+        (``last_residual_N``, ``load_step``, ``iterations``, ...; see
+        :func:`supportfem._executors.diagnostics`). Empty when every solve converged.
+        """
+        diag = {(t["subject"], t["posture"], t["scheme"]): t.get("diagnostics") or {} for t in self.tasks}
+        out: list[Row] = []
+        for c in self.wide():
+            if c["status"] in USABLE_STATUSES:
+                continue
+            key = (c["subject"], c["posture"], c["scheme"])
+            out.append({"subject": key[0], "posture": key[1], "scheme": key[2], "status": c["status"],
+                        "error": c["error"], "diagnostics": dict(diag.get(key, {}))})
+        return out
+
+    def format_convergence(self) -> str:
+        """:meth:`convergence` as text: a count line, then one line per failure with its diagnostics."""
+        cases = self.wide()
+        bad = self.convergence()
+        head = f"{len(cases) - len(bad)} of {len(cases)} solves converged"
+        if not bad:
+            return head + "."
+        lines = [head + f"; {len(bad)} did not:"]
+        for b in bad:
+            d = b["diagnostics"]
+            parts = []
+            for name, label in (("last_residual_N", "last residual"), ("load_step", "load step"),
+                                ("iterations", "iterations")):
+                v = d.get(name)
+                parts.append(f"{label} {v:.3e} N" if name == "last_residual_N" and v is not None
+                             else f"{label} {'?' if v is None else v}")
+            err = f" — {b['error']}" if b["error"] else ""
+            lines.append(f"  {b['subject']} / {b['posture']} / {b['scheme']}: {b['status']} "
+                         f"({', '.join(parts)}){err}")
+        return "\n".join(lines)
 
     # ------------------------------------------------------------------ files
     def save(self, path: str | Path) -> Path:
-        """Write the tidy rows to ``.csv`` or ``.json`` (by suffix); returns the path."""
+        """Write the tidy rows to ``.csv`` or ``.json`` (by suffix) atomically; returns the path.
+
+        The file is written to a temporary file beside ``path`` and renamed over it, so an
+        interrupted save leaves the previous file, never a partial one.
+        """
         p = Path(path)
         if p.suffix.lower() == ".csv":
-            with p.open("w", newline="", encoding="utf-8") as fh:
+            with atomic_write(p) as fh:
                 writer = csv.DictWriter(fh, fieldnames=list(COLUMNS))
                 writer.writeheader()
                 for r in self.rows:
                     writer.writerow({**r, "value": repr(float(r["value"]))})
         elif p.suffix.lower() == ".json":
             rows = [{**r, "value": None if not math.isfinite(r["value"]) else r["value"]} for r in self.rows]
-            p.write_text(json.dumps({"columns": list(COLUMNS), "rows": rows}, indent=1), encoding="utf-8")
+            with atomic_write(p) as fh:
+                fh.write(json.dumps({"columns": list(COLUMNS), "rows": rows}, indent=1))
         else:
             raise fail("path", "a file name ending in .csv or .json", str(path))
         return p
@@ -232,8 +326,9 @@ def append_record(path: str | Path, record: Mapping[str, Any]) -> None:
 
 
 def read_records(path: str | Path) -> list[dict[str, Any]]:
-    """The task records of a JSON-lines log; a missing file gives ``[]`` and a truncated last line
-    (an interrupted write) is skipped."""
+    """The task records of a JSON-lines log (a study's ``results.jsonl``); a missing file gives
+    ``[]``, the journal header (:class:`~supportfem.journal.Journal`) and a truncated last line
+    (an interrupted write) are skipped."""
     p = Path(path)
     if not p.exists():
         return []
@@ -245,7 +340,7 @@ def read_records(path: str | Path) -> list[dict[str, Any]]:
             rec = json.loads(line)
         except json.JSONDecodeError:
             continue
-        if isinstance(rec, dict) and "key" in rec:
+        if isinstance(rec, dict) and "key" in rec and "supportfem_journal" not in rec:
             out.append(rec)
     return out
 
@@ -264,3 +359,19 @@ def records_to_rows(records: Iterable[Mapping[str, Any]]) -> list[Row]:
         for name, value in metrics.items():
             rows.append({**base, "metric": name, "value": float("nan") if value is None else float(value)})
     return rows
+
+
+def write_vtu(mesh: Any, path: str | Path) -> Path:
+    """Write a ``meshio.Mesh`` to ``path`` (VTU) atomically: a temporary file beside it, then a rename.
+
+    A kill during the write leaves the previous file (or none), never a partial one.
+    """
+    target = Path(path)
+    tmp = target.with_name(f".{target.stem}.{os.getpid()}.{threading.get_ident()}.tmp.vtu")
+    try:
+        mesh.write(str(tmp), file_format="vtu")
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return target

@@ -4,9 +4,15 @@
 solves through a :class:`concurrent.futures.Executor` (default: a local process pool), turns each
 solved state into the metrics of :func:`supportfem.metrics.frame_metrics` and
 :func:`supportfem.metrics.zone_metrics`, and returns a tidy
-:class:`~supportfem.io.ComparisonTable`. A failed solve becomes a row with its error; with
-``out_dir`` every finished task is appended to ``out_dir/results.jsonl`` at once, and a rerun with
-``resume=True`` only computes the tasks missing from it.
+:class:`~supportfem.io.ComparisonTable`. A failed solve becomes a row with its error and its
+diagnostics; with ``out_dir`` every finished task is appended to the journal
+``out_dir/results.jsonl`` (:class:`~supportfem.journal.Journal`) as soon as it is done, and a
+rerun with ``resume=True`` only computes the tasks missing from it. The journal is keyed by
+everything that determines a result (the bodies, designs, postures, element size, friction,
+comfort parameters, solve function and options, package version): a rerun with other settings
+is refused with :class:`~supportfem.errors.JournalMismatchError` naming what differs, so a
+journal never mixes two studies. :func:`compare_population` runs the study over a sampled
+population of subjects.
 
 Metric conventions of the study (per task):
 
@@ -23,20 +29,35 @@ Metric conventions of the study (per task):
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ._executors import SerialExecutor, StudyTask, _BodySpec, make_runner, run_task, support_target_mask
+from ._executors import (
+    SerialExecutor,
+    StudyTask,
+    _BodySpec,
+    dask_executor,
+    diagnostics,
+    make_runner,
+    process_pool,
+    run_task,
+    support_target_mask,
+)
+from ._study_settings import study_settings
 from ._validation import check_choice, check_positive, check_real, fail
 from .design import BeltDesign, reference_schemes
+from .errors import JournalMismatchError
 from .geometry.belt_pattern import BeltPattern, Placement
 from .geometry.bodies import Body
 from .geometry.population import SubjectParameters
 from .geometry.posture import PostureState
 from .geometry.torso import PregnantTorso
-from .io import ComparisonTable, append_record, read_records, records_to_rows
+from .io import ComparisonTable, records_to_rows
+from .journal import Journal
 from .materials.fabric import Fabric
 from .metrics.comfort import DEFAULT, ComfortParameters
 
@@ -44,8 +65,11 @@ __all__ = [
     "DEFAULT_POSTURES",
     "SerialExecutor",
     "StudyTask",
+    "compare_population",
     "compare_schemes",
+    "dask_executor",
     "default_designs",
+    "process_pool",
     "run_task",
     "support_target_mask",
 ]
@@ -181,14 +205,19 @@ def compare_schemes(
     friction
         Belt–skin Coulomb coefficient (default: the fabric's).
     executor
-        Where the solves run: ``None`` = a local :class:`ProcessPoolExecutor` with one worker per
-        core (at most one per task), ``"serial"`` = in this process, or any object with
+        Where the solves run: ``None`` = a local process pool (:func:`process_pool`: its workers
+        end with this process) with one worker per core (at most one per task), ``"serial"`` (or
+        a :class:`SerialExecutor`) = in this process, one task after the other, or any object with
         ``submit(fn, *args)`` returning a :class:`concurrent.futures.Future` (a thread/process pool,
         a dask ``Client.get_executor()``, ...). A caller's executor is not shut down.
     out_dir
-        Directory of the task log ``results.jsonl`` (appended as tasks finish) and of state files.
+        Directory of the journal ``results.jsonl`` (each task appended as it finishes, under a
+        header with the study's settings) and of state files.
     resume
-        Skip tasks already in ``out_dir/results.jsonl`` (else the log is started anew).
+        Skip tasks already in ``out_dir/results.jsonl`` (else the journal is started anew). A
+        journal written with other settings (or by an earlier supportfem without a settings
+        header) is refused with :class:`~supportfem.errors.JournalMismatchError` naming what
+        differs: rerun with ``resume=False`` or another ``out_dir``.
     retry_failed
         With ``resume``, also redo the tasks logged as failed.
     save_states
@@ -212,7 +241,13 @@ def compare_schemes(
     Returns
     -------
     ComparisonTable
-        Rows of every task (resumed ones included), in task order.
+        Rows of every task (resumed ones included), in task order, each with its status; the task
+        records (with their diagnostics) in ``.tasks`` for :meth:`ComparisonTable.convergence`.
+
+    Raises
+    ------
+    JournalMismatchError
+        ``out_dir/results.jsonl`` holds a study with other settings (see ``resume``).
     """
     h = check_positive(element_size, "element_size")
     mu = None if friction is None else check_real(friction, "friction", low=0.0)
@@ -224,13 +259,16 @@ def compare_schemes(
         from .solver.wearing import solve_wearing
 
         solve = solve_wearing
-    opts: dict[str, Any] = {"element_size": h, **({} if mu is None else {"friction": mu}), **dict(solve_options or {})}
+    extra = dict(solve_options or {})
+    opts: dict[str, Any] = {"element_size": h, **({} if mu is None else {"friction": mu}), **extra}
     subjects = _subjects(body_or_population, res)
     posture_list = _postures(postures)
     tasks: list[StudyTask] = []
+    designs_used: dict[str, dict[str, BeltDesign]] = {}
     for spec in subjects:
         body = spec.build()
-        for scheme, design in _designs(designs, body).items():
+        designs_used[spec.label] = _designs(designs, body)
+        for scheme, design in designs_used[spec.label].items():
             for label, p in posture_list:
                 tasks.append(StudyTask(spec.label, label, scheme, p, design, spec, opts, solve,
                                        None if out_dir is None else str(out_dir), states, params, zones))
@@ -239,43 +277,131 @@ def compare_schemes(
     if len(set(keys)) != len(keys):
         raise fail("designs", "unique scheme names and posture labels", keys)
 
-    log: Path | None = None
+    journal: Journal | None = None
     done: dict[str, dict[str, Any]] = {}
     if out_dir is not None:
-        Path(out_dir).mkdir(parents=True, exist_ok=True)
-        log = Path(out_dir) / _LOG
-        if resume:
-            for rec in read_records(log):
-                if rec["key"] in keys and (rec["status"] != "failed" or not retry_failed):
-                    done[rec["key"]] = rec
-        elif log.exists():
-            log.unlink()
+        settings = study_settings(
+            bodies={s.label: s.body if s.torso is None else dict(zip(_TORSO_FIELDS, s.torso, strict=True))
+                    for s in subjects},
+            designs=designs_used, postures=posture_list, element_size=h, friction=mu, params=params,
+            zones=zones, solve=solve, solve_options={k: v for k, v in extra.items()
+                                                     if k not in ("element_size", "friction")})
+        journal = _open_journal(Path(out_dir) / _LOG, settings, fresh=not resume)
+        for rec in journal.records():
+            if rec.get("key") in keys and (rec.get("status") != "failed" or not retry_failed):
+                done[rec["key"]] = rec
     todo = [t for t in tasks if t.key not in done]
     if progress is not None:
         progress("start", {"total": len(tasks), "skipped": len(done), "running": len(todo)})
+
+    def finish(t: StudyTask, rec: dict[str, Any]) -> None:
+        done[t.key] = rec
+        if journal is not None:
+            journal.append(rec)
+        if progress is not None:
+            progress("done", {**rec, "finished": len(done), "total": len(tasks)})
+
     if todo:
         runner = make_runner(executor, len(todo))
-        try:
-            for t in todo:
-                runner.futures[runner.executor.submit(run_task, t)] = t
-            for finished, fut in enumerate(as_completed(runner.futures), start=1):
-                t = runner.futures[fut]
-                try:
-                    rec = fut.result()
-                except Exception as exc:
-                    rec = {"key": t.key, "subject": t.subject, "posture": t.posture, "scheme": t.scheme,
-                           "status": "failed", "error": f"{type(exc).__name__}: {exc}", "metrics": {}}
-                done[t.key] = rec
-                if log is not None:
-                    append_record(log, rec)
-                if progress is not None:
-                    progress("done", {**rec, "finished": finished + len(tasks) - len(todo), "total": len(tasks)})
-        except BaseException:
-            # interrupted (e.g. Ctrl-C): drop the queued tasks, do not wait for the running ones;
-            # every finished task is already in the log, so a rerun resumes from there
+        if runner.serial:
+            for t in todo:  # one at a time, each journaled as soon as it is done
+                finish(t, run_task(t))
+        else:
+            try:
+                for t in todo:
+                    runner.futures[runner.executor.submit(run_task, t)] = t
+                for fut in as_completed(runner.futures):
+                    t = runner.futures[fut]
+                    try:
+                        rec = fut.result()
+                    except Exception as exc:  # the executor lost the task (e.g. a worker was killed)
+                        rec = {"key": t.key, "subject": t.subject, "posture": t.posture, "scheme": t.scheme,
+                               "status": "failed", "error": f"{type(exc).__name__}: {exc}", "metrics": {},
+                               "diagnostics": diagnostics(exc)}
+                    finish(t, rec)
+            except BaseException:
+                # interrupted (e.g. Ctrl-C): drop the queued tasks, do not wait for the running ones;
+                # every finished task is already in the journal, so a rerun resumes from there
+                if runner.own:
+                    runner.executor.shutdown(wait=False, cancel_futures=True)
+                raise
             if runner.own:
-                runner.executor.shutdown(wait=False, cancel_futures=True)
-            raise
-        if runner.own:
-            runner.executor.shutdown(wait=True)
-    return ComparisonTable(records_to_rows(done[k] for k in keys))
+                runner.executor.shutdown(wait=True)
+    return ComparisonTable(records_to_rows(done[k] for k in keys), tasks=[done[k] for k in keys])
+
+
+def compare_population(
+    n: int,
+    *,
+    seed: int = 0,
+    fabric: Fabric | str = "power_net",
+    prestretch: float = 0.15,
+    designs: Any = None,
+    postures: Any = DEFAULT_POSTURES,
+    weeks: tuple[float, float] = (24.0, 34.0),
+    heights: tuple[float, float] = (1.55, 1.72),
+    masses: tuple[float, float] = (54.0, 76.0),
+    **kwargs: Any,
+) -> ComparisonTable:
+    """The study over ``n`` subjects of :func:`~supportfem.geometry.sample_population`.
+
+    The default ranges are those of the published cohort (24–34 weeks, 1.55–1.72 m,
+    54–76 kg; 36 subjects and four postures there, 144 posture instances per scheme). Each
+    subject wears the four reference schemes cut for her girth (:func:`default_designs` with
+    ``fabric`` and ``prestretch``) unless ``designs`` is given (as in :func:`compare_schemes`).
+    ``kwargs`` go to :func:`compare_schemes` (``element_size``, ``torso_resolution``,
+    ``executor``, ``out_dir``, ...).
+
+    Returns
+    -------
+    ComparisonTable
+        One block of rows per subject (``subject0`` …); ``summary(spread=True)`` gives the mean ±
+        standard deviation of each metric over the subjects' converged solves,
+        :meth:`~ComparisonTable.format_convergence` the failures with their diagnostics.
+    """
+    from .geometry.population import sample_population
+
+    subjects = sample_population(n, weeks=weeks, heights=heights, masses=masses, seed=seed)
+    e = check_real(prestretch, "prestretch", low=0.0, high=1.0)
+    if designs is None:
+        designs = _ReferenceDesigns(fabric, e)
+    return compare_schemes(subjects, designs, postures, **kwargs)
+
+
+@dataclass(frozen=True)
+class _ReferenceDesigns:
+    """``designs(body)``: the reference schemes cut for each subject."""
+
+    fabric: Fabric | str
+    prestretch: float
+
+    def __call__(self, body: Body) -> dict[str, BeltDesign]:
+        return default_designs(body, fabric=self.fabric, prestretch=self.prestretch)
+
+
+_TORSO_FIELDS = ("torso_gestational_week", "torso_height", "torso_mass", "torso_resolution")
+
+
+def _open_journal(path: Path, settings: dict[str, Any], *, fresh: bool) -> Journal:
+    """The study's journal at ``path``; refuses one of other settings or of the old header-less format."""
+    if not fresh and path.exists() and path.stat().st_size > 0:
+        with path.open(encoding="utf-8") as fh:
+            first = fh.readline()
+        try:
+            head = json.loads(first)
+        except json.JSONDecodeError:
+            head = None
+        if isinstance(head, dict) and "supportfem_journal" not in head and "key" in head:
+            raise JournalMismatchError(
+                f"{path} is a task log of an earlier supportfem without a settings header, so it cannot show "
+                "which settings its results belong to. Rerun with resume=False (the command line's --fresh) to "
+                "start it anew, or use another out_dir (--out).", differences=["header"])
+    try:
+        return Journal(path, kind="compare", settings=settings, fresh=fresh)
+    except JournalMismatchError as exc:
+        diffs = sorted(exc.differences, key=lambda d: "digest" in d.split(":")[0])  # readable ones first
+        shown = "; ".join(diffs[:8]) + (f"; and {len(diffs) - 8} more" if len(diffs) > 8 else "")
+        raise JournalMismatchError(
+            f"{path} holds a study run with other settings ({shown}). Its results do not belong to this run: "
+            "rerun with resume=False (the command line's --fresh) to start it anew, or use another out_dir (--out).",
+            differences=diffs) from exc

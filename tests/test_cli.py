@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_study import fake_solve
+from test_study import CALLS, fake_solve
 
 import supportfem.solver.wearing as wearing
 from supportfem import __version__
@@ -76,10 +76,70 @@ def test_compare_end_to_end_with_a_fake_solver(tmp_path: Path, monkeypatch: pyte
     assert len(pngs) == 8 and all(p.stat().st_size > 10_000 for p in pngs)
     assert len(list(out.glob("torso_*.vtu"))) == 4 and (out / "body_sitting.vtu").stat().st_size > 0
     # a second run resumes: nothing is solved again
-    monkeypatch.setattr(wearing, "solve_wearing", None)
+    CALLS.clear()
     assert main(["compare", "--quick", "--resolution", "0.02", "--element-size", "0.03", "--jobs", "1",
                  "--postures", "sitting", "--out", str(out), "--no-plots"]) == 0
     assert "0 to run" in capsys.readouterr().err
+    assert CALLS == []
+    assert (out / "convergence.txt").read_text().startswith("4 of 4 solves converged")
+
+
+def _support(out: Path) -> dict[str, float]:
+    table = ComparisonTable.load(out / "comparison.csv")
+    return {r["scheme"]: r["support_force_N"] for r in table.wide()}
+
+
+@pytest.mark.parametrize("change, needle", [
+    (["--week", "32"], "torso_gestational_week: 30.0 in the journal, 32.0 now"),
+    (["--prestretch", "0.2"], "prestretch: 0.15 in the journal, 0.2 now"),
+    (["--element-size", "0.045"], "element_size: 0.03 in the journal, 0.045 now"),
+    (["--fabric", "spacer_fabric"], "fabric: 'power_net' in the journal, 'spacer_fabric' now"),
+    (["--friction", "0.5"], "friction: None in the journal, 0.5 now"),
+])
+def test_compare_into_an_out_of_other_settings_is_refused(change: list[str], needle: str, tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """The rerun with a changed setting is refused (exit 2, naming the setting, suggesting --fresh);
+    with --fresh it gives the new numbers, those of a run into an empty directory."""
+    monkeypatch.setattr(wearing, "solve_wearing", fake_solve)
+    base = ["compare", "--resolution", "0.02", "--element-size", "0.03", "--jobs", "1", "--postures", "standing",
+            "--no-plots"]
+    out = tmp_path / "run"
+    assert main([*base, "--out", str(out)]) == 0
+    first = _support(out)
+    journal_before = (out / "results.jsonl").read_bytes()
+    capsys.readouterr()
+    CALLS.clear()
+    changed = [*base, *change]  # argparse: the last occurrence of an option wins
+    assert main([*changed, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and needle in err and "--fresh" in err and "--out" in err
+    assert CALLS == []  # nothing was solved, nothing overwritten
+    assert (out / "results.jsonl").read_bytes() == journal_before
+    assert _support(out) == first
+    assert main([*changed, "--out", str(out), "--fresh"]) == 0
+    assert len(CALLS) == 4
+    assert main([*changed, "--out", str(tmp_path / "clean")]) == 0
+    assert _support(out) == _support(tmp_path / "clean")
+    if change[0] in ("--week", "--prestretch", "--element-size"):  # these move the fake's support force
+        assert _support(out) != first
+
+
+def test_compare_refuses_an_old_task_log(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(wearing, "solve_wearing", fake_solve)
+    out = tmp_path / "old"
+    out.mkdir()
+    (out / "results.jsonl").write_text('{"key": "torso|standing|uniform", "subject": "torso", "posture": '
+                                       '"standing", "scheme": "uniform", "status": "converged", "error": "", '
+                                       '"metrics": {"support_force_N": 4.708}}\n')
+    argv = ["compare", "--resolution", "0.02", "--element-size", "0.03", "--jobs", "1", "--postures", "standing",
+            "--no-plots", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "earlier supportfem without a settings header" in err and "--fresh" in err
+    assert main([*argv, "--fresh"]) == 0
+    assert 4.708 not in _support(out).values()
 
 
 def test_wear_prints_the_pressure_range(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

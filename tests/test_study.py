@@ -111,9 +111,9 @@ def test_resume_recomputes_only_the_missing_rows(tmp_path: Path, torso: Pregnant
     assert len(CALLS) == 4
     log = tmp_path / "results.jsonl"
     lines = log.read_text().splitlines()
-    assert len(lines) == 4
-    keep = lines[:1] + lines[3:]
-    log.write_text("\n".join(keep) + "\n" + lines[3][: len(lines[3]) // 2])  # plus an interrupted write
+    assert len(lines) == 5 and '"supportfem_journal"' in lines[0]  # the settings header, then 4 tasks
+    keep = lines[:2] + lines[4:]
+    log.write_text("\n".join(keep) + "\n" + lines[4][: len(lines[4]) // 2])  # plus an interrupted write
     CALLS.clear()
     second = run(torso, designs, out_dir=tmp_path)
     assert len(CALLS) == 2
