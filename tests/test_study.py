@@ -42,6 +42,23 @@ def fake_solve(pattern: Any, fabric: Any, body: Any, *, element_size: float, hei
     )
 
 
+def slow_fake_solve(pattern: Any, fabric: Any, body: Any, **kw: Any) -> WearingResult:
+    """:func:`fake_solve` after a pause of ``$SUPPORTFEM_TEST_SLEEP`` seconds (default none; in the
+    walking posture ``$SUPPORTFEM_TEST_WALK_SLEEP``, default the same), noting the process id in the
+    directory ``$SUPPORTFEM_TEST_PIDS`` (if set): for the kill tests."""
+    import os
+    import time
+
+    pids = os.environ.get("SUPPORTFEM_TEST_PIDS")
+    if pids:
+        Path(pids, str(os.getpid())).touch()
+    pause = os.environ.get("SUPPORTFEM_TEST_SLEEP", "0")
+    if "walking" in str(getattr(body, "name", "")):
+        pause = os.environ.get("SUPPORTFEM_TEST_WALK_SLEEP", pause)
+    time.sleep(float(pause))
+    return fake_solve(pattern, fabric, body, **kw)
+
+
 def failing_solve(pattern: Any, fabric: Any, body: Any, **kw: Any) -> WearingResult:
     """Fails in the sitting posture, like a solver that does not converge there."""
     if "sitting" in str(getattr(body, "name", "")):

@@ -124,7 +124,13 @@ class WearingResult:
 
     # -- persistence ---------------------------------------------------------------------
     def save(self, path: str | Path) -> Path:
-        """Write the result to a compressed ``.npz`` file; returns the path written."""
+        """Write the result to a compressed ``.npz`` file atomically; returns the path written.
+
+        The file is written to a temporary file beside it and renamed over ``path``, so an
+        interrupted save leaves the previous file (or none), never a partial one.
+        """
+        from ..journal import atomic_write
+
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(".npz")
@@ -141,7 +147,8 @@ class WearingResult:
                 continue
             else:
                 arrays[f.name] = np.asarray(value)
-        np.savez_compressed(p, **arrays)
+        with atomic_write(p, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
         return p
 
     @classmethod
