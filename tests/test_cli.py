@@ -24,7 +24,8 @@ def test_help_explains_every_option(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["compare", "--help"]) == 0
     out = capsys.readouterr().out
     for opt in ("--out", "--quick", "--jobs", "--element-size", "--friction", "--week", "--height", "--mass",
-                "--fabric", "--prestretch", "--resolution", "--postures", "--fresh", "--no-plots"):
+                "--fabric", "--prestretch", "--resolution", "--postures", "--fresh", "--no-plots", "--population",
+                "--seed", "--scheduler"):
         assert opt in out
     assert main(["--help"]) == 0
     assert "compare" in capsys.readouterr().out
@@ -48,6 +49,8 @@ def test_console_script_runs() -> None:
     (["compare", "--element-size", "-1"], "--element-size"),
     (["compare", "--postures", "dancing"], "--postures"),
     (["compare", "--jobs", "0"], "--jobs"),
+    (["compare", "--population", "0"], "--population"),
+    (["compare", "--seed", "-1"], "--seed"),
     (["compare", "--fabric", "silk"], "--fabric"),
     (["wear", "--scheme", "corset"], "--scheme"),
     (["compare", "--mass", "heavy"], "invalid float"),
@@ -140,6 +143,23 @@ def test_compare_refuses_an_old_task_log(tmp_path: Path, monkeypatch: pytest.Mon
     assert "earlier supportfem without a settings header" in err and "--fresh" in err
     assert main([*argv, "--fresh"]) == 0
     assert 4.708 not in _support(out).values()
+
+
+def test_compare_population_with_a_fake_solver(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(wearing, "solve_wearing", fake_solve)
+    out = tmp_path / "pop"
+    argv = ["compare", "--population", "2", "--seed", "3", "--resolution", "0.025", "--element-size", "0.03",
+            "--jobs", "1", "--postures", "standing", "--out", str(out)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "mean ± SD over 2 subjects" in text and "±" in text and "8 of 8 solves converged" in text
+    table = ComparisonTable.load(out / "comparison.csv")
+    assert table.subjects == ["subject0", "subject1"] and len(table.wide()) == 8
+    assert (out / "convergence.txt").read_text() == "8 of 8 solves converged.\n"
+    assert not (out / "maps").exists()
+    assert main([*argv[:4], "4", *argv[5:]]) == 2  # another seed into the same --out: refused
+    assert "--fresh" in capsys.readouterr().err
 
 
 def test_wear_prints_the_pressure_range(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -63,8 +64,12 @@ def failing_solve(pattern: Any, fabric: Any, body: Any, **kw: Any) -> WearingRes
     """Fails in the sitting posture, like a solver that does not converge there."""
     if "sitting" in str(getattr(body, "name", "")):
         CALLS.append("fail")
-        raise ConvergenceError("Newton failed in load step 2", remedy="more load steps")
-    return fake_solve(pattern, fabric, body, **kw)
+        raise ConvergenceError("Newton failed in load step 2", remedy="more load steps",
+                               residual_history=[1.0, 0.5, 0.25], load_step=2)
+    result = fake_solve(pattern, fabric, body, **kw)
+    if "walking" in str(getattr(body, "name", "")):
+        result.status = "sliding"  # a belt with no static state: its metrics must not enter the means
+    return result
 
 
 @pytest.fixture(scope="module")
@@ -245,3 +250,101 @@ def test_population_gets_designs_sized_per_subject() -> None:
     assert table.subjects == ["subject0", "subject1"]
     assert len(set(lengths.values())) == 2  # each belt is cut for its wearer's girth
     assert not any("/" in m for m in table.metrics)
+
+
+def test_summary_counts_only_converged_solves_and_says_what_was_left_out(
+        torso: PregnantTorso, designs: dict[str, Any]) -> None:
+    table = run(torso, two(designs), solve=failing_solve, postures=("standing", "walking", "sitting"))
+    statuses = {(r["posture"], r["status"]) for r in table.rows}
+    assert statuses == {("standing", "converged"), ("walking", "sliding"), ("sitting", "failed")}
+    for row in table.summary():
+        assert (row["n_used"], row["n_cases"], row["n_left_out"]) == (1, 3, 2)
+        assert row["left_out"] == {"sliding": 1, "failed": 1}
+        standing = table.value(subject="torso", posture="standing", scheme=row["scheme"], metric="support_force_N")
+        assert row["support_force_N"] == standing  # the sliding solve's numbers are not in the mean
+    text = table.format_summary()
+    assert "1/3" in text and "4 of 6 solves left out of the means (2 sliding, 2 failed)" in text
+    report = table.format_convergence()
+    assert report.startswith("2 of 6 solves converged; 4 did not:")
+    line = next(x for x in report.splitlines() if "sitting / uniform" in x)
+    assert "failed (last residual 2.500e-01 N, load step 2, iterations 3)" in line and "ConvergenceError" in line
+    bad = table.convergence()
+    assert len(bad) == 4 and {b["status"] for b in bad} == {"sliding", "failed"}
+    assert run(torso, two(designs), postures=("standing",)).format_convergence() == "2 of 2 solves converged."
+
+
+def test_rerun_with_other_settings_is_refused_and_resume_false_gives_the_new_numbers(
+        tmp_path: Path, torso: PregnantTorso, designs: dict[str, Any]) -> None:
+    from supportfem import JournalMismatchError
+    from supportfem.design import BeltDesign
+
+    one = {"three_zone": designs["three_zone"]}
+    first = run(torso, one, out_dir=tmp_path, postures=("standing",))
+    stiffer = {"three_zone": BeltDesign(**{**vars(designs["three_zone"]), "elastic_field": designs["gradient"]
+                                          .elastic_field})}  # same name, another elastic field
+    cases: list[tuple[dict[str, Any], str]] = [
+        ({"element_size": 0.04}, "element_size: 0.03 in the journal, 0.04 now"),
+        ({"friction": 0.2}, "friction: None in the journal, 0.2 now"),
+        ({"designs": stiffer}, "designs.three_zone.elastic_field.family: 'zones' in the journal, 'bspline' now"),
+        ({"solve_options": {"load_steps": 4}}, "solve_options.load_steps: '<absent>' in the journal, 4 now"),
+        ({"postures": ("sitting",)}, "postures.sitting"),
+        ({"zones": False}, "zones: True in the journal, False now"),
+        ({"solve": failing_solve}, "test_study.failing_solve"),
+    ]
+    for change, needle in cases:
+        CALLS.clear()
+        kw: dict[str, Any] = {"out_dir": tmp_path, "postures": ("standing",), **change}
+        chosen = kw.pop("designs", one)
+        with pytest.raises(JournalMismatchError, match="resume=False") as info:
+            if "element_size" in kw:
+                compare_schemes(torso, chosen, kw.pop("postures"), executor="serial", solve=fake_solve, **kw)
+            else:
+                run(torso, chosen, **kw)
+        assert any(needle in d for d in info.value.differences), (needle, info.value.differences)
+        assert needle.split(":")[0] in str(info.value)
+        assert CALLS == []
+    again = run(torso, one, out_dir=tmp_path, postures=("standing",))
+    assert again.rows == first.rows  # the same settings still resume
+    CALLS.clear()
+    fresh = run(torso, stiffer, out_dir=tmp_path, postures=("standing",), resume=False)
+    assert len(CALLS) == 1
+    assert fresh.rows == run(torso, stiffer, postures=("standing",)).rows  # the new numbers ...
+    assert fresh.rows != first.rows  # ... never the old ones
+
+
+def test_an_old_task_log_without_header_is_refused(tmp_path: Path, torso: PregnantTorso,
+                                                   designs: dict[str, Any]) -> None:
+    from supportfem import JournalMismatchError
+
+    (tmp_path / "results.jsonl").write_text(json.dumps(
+        {"key": "torso|standing|uniform", "subject": "torso", "posture": "standing", "scheme": "uniform",
+         "status": "converged", "error": "", "metrics": {"support_force_N": 4.708}}) + "\n")
+    with pytest.raises(JournalMismatchError, match="without a settings header"):
+        run(torso, {"uniform": designs["uniform"]}, out_dir=tmp_path, postures=("standing",))
+    table = run(torso, {"uniform": designs["uniform"]}, out_dir=tmp_path, postures=("standing",), resume=False)
+    assert table.value(subject="torso", posture="standing", scheme="uniform", metric="support_force_N") != 4.708
+
+
+def test_population_table_has_mean_and_sd_over_subjects_and_per_subject_rows(tmp_path: Path) -> None:
+    from supportfem.study import compare_population
+
+    postures = ("standing", "sitting")
+    table = compare_population(2, seed=5, element_size=0.03, torso_resolution=0.025, executor="serial",
+                               solve=fake_solve, postures=postures, zones=False, out_dir=tmp_path)
+    assert table.subjects == ["subject0", "subject1"]
+    assert len(table.wide()) == 2 * 2 * 4
+    for row in table.summary(spread=True):
+        vals = [table.value(subject=s, posture=p, scheme=row["scheme"], metric="support_force_N")
+                for s in table.subjects for p in postures]
+        assert row["support_force_N"] == pytest.approx(np.mean(vals), rel=1e-12)
+        assert row["support_force_N_sd"] == pytest.approx(np.std(vals, ddof=1), rel=1e-12)
+        assert row["n_used"] == 4
+    assert "±" in table.format_summary(spread=True)
+    saved = ComparisonTable.load(table.save(tmp_path / "comparison.csv"))
+    assert saved.subjects == table.subjects  # the per-subject rows are in the tidy CSV
+    # another seed is another population: refused in the same directory
+    from supportfem import JournalMismatchError
+
+    with pytest.raises(JournalMismatchError, match="bodies"):
+        compare_population(2, seed=6, element_size=0.03, torso_resolution=0.025, executor="serial",
+                           solve=fake_solve, postures=postures, zones=False, out_dir=tmp_path)
