@@ -6,7 +6,8 @@ weeks, 1.55–1.72 m, 54–76 kg) in the four postures, prints the summary (mean
 subjects × postures), the convergence report and the run time, and writes ``docs/population.md``
 with the table beside the published one (Table 3 of the reference paper), the spread over the
 subjects, every failure and the run time. The run resumes from ``--out`` (its journal) when
-interrupted; the time written is that of the last invocation (the tasks it ran).
+interrupted; the time written is that of the last invocation that computed solves (kept in
+``--out/benchmark_time.json``, so that the page can be rewritten from a finished run).
 
     python benchmarks/population_study.py [--subjects 36] [--seed 0] [--out population-quick]
         [--jobs N | --scheduler tcp://HOST:8786] [--docs docs/population.md] [--fresh]
@@ -15,6 +16,7 @@ interrupted; the time written is that of the last invocation (the tasks it ran).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import platform
@@ -33,6 +35,8 @@ QUICK = {"element_size": 0.025, "torso_resolution": 0.01}
 
 def _cell(row: dict[str, Any], metric: str, digits: int = 3) -> str:
     mean, sd = row[metric], row[f"{metric}_sd"]
+    if math.isfinite(sd) and sd <= 1e-9 * abs(mean):
+        sd = 0.0  # round-off of equal values
     if not math.isfinite(mean):
         return "–"
     return f"{mean:.{digits}g} ± {sd:.2g}" if math.isfinite(sd) else f"{mean:.{digits}g}"
@@ -123,7 +127,7 @@ def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjec
     per_task = [t.get("seconds") for t in table.tasks if isinstance(t.get("seconds"), (int, float))]
     lines += [
         "## Run time", "",
-        f"{ran} solve(s) computed in this invocation in {seconds:.0f} s wall time "
+        f"{ran} solve(s) computed in {seconds:.0f} s wall time "
         f"({seconds / max(ran, 1):.1f} s per solve) on {os.cpu_count()} core(s) "
         f"({args.jobs or os.cpu_count()} worker process(es)" + (f", scheduler {args.scheduler}" if args.scheduler
                                                                    else "") + f"; {platform.machine()}, Python "
@@ -184,6 +188,13 @@ def main(argv: list[str] | None = None) -> int:
     print(table.format_summary(spread=True))
     print(table.format_convergence())
     print(f"{ran[0]} solves in {seconds:.1f} s")
+    timing = Path(args.out) / "benchmark_time.json"
+    if ran[0] > 0:  # the time of the invocation that computed the solves, kept for a page rewritten later
+        timing.write_text(json.dumps({"seconds": seconds, "solves": ran[0], "jobs": args.jobs,
+                                      "scheduler": args.scheduler}), encoding="utf-8")
+    elif timing.exists():
+        kept = json.loads(timing.read_text(encoding="utf-8"))
+        seconds, ran[0], args.jobs, args.scheduler = kept["seconds"], kept["solves"], kept["jobs"], kept["scheduler"]
     table.save(Path(args.out) / "comparison.csv")
     subjects = sample_population(args.subjects, seed=args.seed)
     Path(args.docs).write_text(_page(table, args, seconds, ran[0], subjects), encoding="utf-8")

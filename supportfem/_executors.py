@@ -182,9 +182,10 @@ def diagnostics(outcome: Any) -> dict[str, Any]:
 
     Keys: ``last_residual_N`` (the last Newton residual norm [N], ``None`` if unknown),
     ``iterations`` (Newton iterations: all of a result, those of the failed load step of a
-    :class:`~supportfem.errors.ConvergenceError`), ``load_step`` (the failed load step, 0-based;
-    for a result the number of load steps done) and, for a result, ``final_residual`` and
-    ``final_step`` of its ``info``; for an error, its ``remedy``.
+    :class:`~supportfem.errors.ConvergenceError`), ``load_step`` (0-based index of the load step
+    the solve failed or ended in — for a result the number of load steps it completed, so for a
+    ``"sliding"`` result the step in which the belt slid) and, for a result, ``final_residual``
+    and ``final_step`` of its ``info``; for an error, its ``remedy``.
     """
     from .errors import ConvergenceError
 
