@@ -131,8 +131,7 @@ def study_settings(
     postures
         ``(label, posture name or PostureState or None)`` pairs.
     element_size, friction, params, zones, solve, solve_options
-        As given to :func:`~supportfem.study.compare_schemes` (``solve_options`` without
-        ``element_size`` and ``friction``).
+        As given to :func:`~supportfem.study.compare_schemes`.
     """
     described = {label: describe(b) for label, b in bodies.items()}
     if len(described) > _MANY_BODIES:

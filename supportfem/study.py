@@ -284,8 +284,7 @@ def compare_schemes(
             bodies={s.label: s.body if s.torso is None else dict(zip(_TORSO_FIELDS, s.torso, strict=True))
                     for s in subjects},
             designs=designs_used, postures=posture_list, element_size=h, friction=mu, params=params,
-            zones=zones, solve=solve, solve_options={k: v for k, v in extra.items()
-                                                     if k not in ("element_size", "friction")})
+            zones=zones, solve=solve, solve_options=extra)
         journal = _open_journal(Path(out_dir) / _LOG, settings, fresh=not resume)
         for rec in journal.records():
             if rec.get("key") in keys and (rec.get("status") != "failed" or not retry_failed):

@@ -348,3 +348,29 @@ def test_population_table_has_mean_and_sd_over_subjects_and_per_subject_rows(tmp
     with pytest.raises(JournalMismatchError, match="bodies"):
         compare_population(2, seed=6, element_size=0.03, torso_resolution=0.025, executor="serial",
                            solve=fake_solve, postures=postures, zones=False, out_dir=tmp_path)
+
+
+def test_a_fabric_of_the_same_name_with_other_curve_data_is_another_study(tmp_path: Path, torso: PregnantTorso,
+                                                                          designs: dict[str, Any]) -> None:
+    """The journal sees a fabric's curve data, not only its name; evaluating a curve (which builds
+    its interpolation caches) does not change what it sees."""
+    from supportfem import Fabric, JournalMismatchError, TensileCurve
+    from supportfem.design import BeltDesign
+
+    curves: list[Any] = []
+
+    def design(scale: float) -> dict[str, BeltDesign]:
+        curves.append(TensileCurve([0.0, 0.1, 0.2, 0.4], [0.0, 50.0 * scale, 110.0, 260.0]))
+        fabric = Fabric.isotropic(curves[-1], name="my knit")
+        return {"uniform": BeltDesign(**{**vars(designs["uniform"]), "fabric": fabric})}
+
+    first = design(1.0)
+    run(torso, first, out_dir=tmp_path, postures=("standing",))
+    curves[0].force(np.linspace(0.0, 0.3, 7))  # builds the curve's lazy caches
+    CALLS.clear()
+    run(torso, first, out_dir=tmp_path, postures=("standing",))
+    assert CALLS == []
+    with pytest.raises(JournalMismatchError) as info:
+        run(torso, design(1.01), out_dir=tmp_path, postures=("standing",))
+    assert any(d.startswith("designs.uniform.fabric_digest") for d in info.value.differences)
+    assert not any(d.startswith("designs.uniform.fabric:") for d in info.value.differences)  # same name
