@@ -30,7 +30,7 @@ PUBLISHED = {  # Table 3 of the reference paper: means over 36 subjects x 4 post
     "three_zone": (36.7, 6.0, 0.24, 3.0, 0.726),
     "gradient": (39.4, 4.9, 0.18, 2.3, 0.813),
 }
-QUICK = {"element_size": 0.025, "torso_resolution": 0.01}
+QUICK: dict[str, Any] = {"element_size": 0.025, "torso_resolution": 0.01}
 
 
 def _cell(row: dict[str, Any], metric: str, digits: int = 3) -> str:
@@ -42,7 +42,8 @@ def _cell(row: dict[str, Any], metric: str, digits: int = 3) -> str:
     return f"{mean:.{digits}g} ± {sd:.2g}" if math.isfinite(sd) else f"{mean:.{digits}g}"
 
 
-def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjects: list[Any]) -> str:
+def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjects: list[Any],
+          load: float | None = None) -> str:
     from supportfem.io import SUMMARY_METRICS
 
     summary = table.summary(spread=True)
@@ -104,6 +105,12 @@ def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjec
         pub = PUBLISHED.get(row["scheme"])
         cells = [f"**{_cell(row, m)}**" + (f" ({pub[k]:g})" if pub else "") for k, (m, _) in enumerate(SUMMARY_METRICS)]
         lines.append(f"| {row['scheme']} | " + " | ".join(cells) + f" | {row['n_used']}/{row['n_cases']} |")
+    ours = sorted(summary, key=lambda r: -r["support_force_N"] if math.isfinite(r["support_force_N"]) else 0.0)
+    theirs = sorted(PUBLISHED, key=lambda k: -PUBLISHED[k][0])
+    lines += ["", "Ranking by support force: supportfem " + " > ".join(r["scheme"] for r in ours)
+              + "; published " + " > ".join(theirs) + ". docs/comparison.md discusses, on the 30-week torso, why "
+              "the magnitudes and the ranking differ from the published ones (the schemes here are the documented "
+              "hand designs, not the paper's optimised field)."]
     lines += ["", "## Spread over the subjects", "",
               "Each subject's mean over the postures (converged solves) of the support force [N] and the peak "
               "pressure [kPa]:", "",
@@ -133,7 +140,9 @@ def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjec
                                                                    else "") + f"; {platform.machine()}, Python "
         f"{platform.python_version()}); mean time of one solve in its worker: "
         + (f"{sum(per_task) / len(per_task):.1f} s" if per_task else "–")
-        + ". The machine was shared with other jobs during the run, so the times are indicative only.",
+        + ". The machine was shared with other jobs during the run"
+        + (f" (load average {load:.0f} on {os.cpu_count()} cores at its end)" if load is not None else "")
+        + ", so the times are indicative only.",
         "",
     ]
     return "\n".join(lines)
@@ -190,14 +199,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{ran[0]} solves in {seconds:.1f} s")
     timing = Path(args.out) / "benchmark_time.json"
     if ran[0] > 0:  # the time of the invocation that computed the solves, kept for a page rewritten later
+        load: float | None = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
         timing.write_text(json.dumps({"seconds": seconds, "solves": ran[0], "jobs": args.jobs,
-                                      "scheduler": args.scheduler}), encoding="utf-8")
+                                      "scheduler": args.scheduler, "load": load}), encoding="utf-8")
     elif timing.exists():
         kept = json.loads(timing.read_text(encoding="utf-8"))
         seconds, ran[0], args.jobs, args.scheduler = kept["seconds"], kept["solves"], kept["jobs"], kept["scheduler"]
+        load = kept.get("load")
+    else:
+        load = None
     table.save(Path(args.out) / "comparison.csv")
     subjects = sample_population(args.subjects, seed=args.seed)
-    Path(args.docs).write_text(_page(table, args, seconds, ran[0], subjects), encoding="utf-8")
+    Path(args.docs).write_text(_page(table, args, seconds, ran[0], subjects, load), encoding="utf-8")
     print(f"wrote {args.docs}")
     return 0
 
