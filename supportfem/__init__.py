@@ -22,8 +22,10 @@ from .errors import (
     JournalMismatchError,
     MeshReadError,
     MissingDependencyError,
+    NonFiniteError,
     SupportFemError,
     SupportFemWarning,
+    UnknownNameError,
 )
 from .geometry import (
     Band,
@@ -87,6 +89,7 @@ __all__ = [
     "MembraneLaw",
     "MeshReadError",
     "MissingDependencyError",
+    "NonFiniteError",
     "NormalContactLaw",
     "OrthotropicCurveLaw",
     "PatternMesh",
@@ -101,6 +104,7 @@ __all__ = [
     "SurfaceQuery",
     "TensileCurve",
     "TriangulatedBody",
+    "UnknownNameError",
     "WearingResult",
     "__version__",
     "fit_closed_form",

@@ -9,7 +9,9 @@ exception                      builtin base           raised when
 =============================  =====================  =========================================
 :class:`InvalidInputError`     :class:`ValueError`    an argument is out of range / malformed
 :class:`JournalMismatchError`  :class:`ValueError`    a journal holds a run with other settings
+:class:`UnknownNameError`      :class:`KeyError`      a name is not in a library (lists close names)
 :class:`ConvergenceError`      :class:`RuntimeError`  Newton failed; carries the history
+:class:`NonFiniteError`        :class:`RuntimeError`  NaN/inf in a solve (a ConvergenceError)
 :class:`MeshReadError`         :class:`OSError`       a body scan cannot be read
 :class:`MissingDependencyError` :class:`ImportError`  an optional extra is not installed
 =============================  =====================  =========================================
@@ -29,8 +31,10 @@ __all__ = [
     "JournalMismatchError",
     "MeshReadError",
     "MissingDependencyError",
+    "NonFiniteError",
     "SupportFemError",
     "SupportFemWarning",
+    "UnknownNameError",
 ]
 
 
@@ -87,6 +91,57 @@ class ConvergenceError(SupportFemError, RuntimeError):
         if remedy:
             full = f"{message} Remedy: {remedy}"
         super().__init__(full)
+
+
+class NonFiniteError(ConvergenceError):
+    """A NaN or an infinity appeared in a solve (a :class:`ConvergenceError`).
+
+    Attributes
+    ----------
+    quantity
+        What was not finite, e.g. ``"membrane residual"``, ``"contact force"``, ``"tangent"``,
+        ``"energy"``.
+    iteration
+        The Newton iteration (1-based) at whose start state it appeared, 0 for the start of the
+        load step, -1 if unknown.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        quantity: str = "",
+        iteration: int = -1,
+        residual_history: Sequence[float] = (),
+        load_step: int = -1,
+        remedy: str = "",
+    ) -> None:
+        self.quantity = str(quantity)
+        self.iteration = int(iteration)
+        super().__init__(message, residual_history=residual_history, load_step=load_step, remedy=remedy)
+
+
+class UnknownNameError(SupportFemError, KeyError):
+    """A name (a library fabric, …) is not known; the message lists the close names.
+
+    A :class:`KeyError`, so ``except KeyError`` and ``Mapping.get`` keep working. Unlike a bare
+    ``KeyError`` its ``str()`` is the plain message, not its ``repr``.
+
+    Attributes
+    ----------
+    name
+        The name that was asked for.
+    close
+        Known names close to it (best first), possibly empty.
+    """
+
+    def __init__(self, message: str, *, name: str = "", close: Sequence[str] = ()) -> None:
+        self.name = name
+        self.close = [str(c) for c in close]
+        super().__init__(message)
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
 
 
 class MeshReadError(SupportFemError, OSError):

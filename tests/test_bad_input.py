@@ -89,3 +89,142 @@ def test_wrong_types() -> None:
         sf.solve_wearing(sf.Band(length=0.9, width=0.05), "power net", sf.Cylinder(radius=0.15))  # type: ignore[arg-type]
     with pytest.raises(sf.InvalidInputError, match="'body'"):
         sf.solve_wearing(sf.Band(length=0.9, width=0.05), FABRIC, object())  # type: ignore[arg-type]
+
+
+# ---------------------------------------------------------------------------- guards (issue 13, item 5)
+def test_mesh_size_is_checked_before_meshing() -> None:
+    from supportfem.geometry.pattern import MAX_PATTERN_ELEMENTS
+
+    band = sf.Band(length=0.85, width=0.10)
+    with pytest.raises(sf.InvalidInputError, match="'element_size'") as info:
+        band.mesh(1e-4)
+    text = str(info.value)
+    assert "17,000,000 triangles" in text  # 2 × 8500 × 1000, the estimate
+    assert "272 GB" in text and f"{MAX_PATTERN_ELEMENTS:,}" in text
+    assert "Use element_size >= 0.00058 m" in text  # the hint: sqrt(2 L W / limit)
+    with pytest.raises(sf.InvalidInputError, match=r"'element_size'.*triangles"):
+        sf.BeltPattern().mesh(1e-4)
+    with pytest.raises(sf.InvalidInputError, match="more than 1e308 triangles"):
+        band.mesh(1e-320)
+
+
+def test_mesh_size_guard_reaches_solve_wearing() -> None:
+    # refused at once, before any placement or assembly
+    with pytest.raises(sf.InvalidInputError, match=r"'element_size'.*triangles.*GB"):
+        sf.solve_wearing(sf.Band(length=0.85, width=0.10), FABRIC, sf.Cylinder(radius=0.15), element_size=1e-4)
+    with pytest.raises(sf.InvalidInputError, match=r"'element_size'.*triangles"):
+        sf.solve_wearing(sf.BeltPattern(), FABRIC, sf.Cylinder(radius=0.15), element_size=1e-4)
+
+
+def test_mesh_size_limit_keeps_the_fine_meshes() -> None:
+    from supportfem.geometry.pattern import MAX_PATTERN_ELEMENTS
+
+    # the finest mesh of the verification report (2 mm) stays well inside the limit
+    assert sf.Band(length=0.85, width=0.15).mesh(0.002).mesh.nelements < MAX_PATTERN_ELEMENTS / 5
+
+
+def test_percent_strains_are_refused_with_a_hint() -> None:
+    strain_pct = np.linspace(0.0, 50.0, 11)
+    force = 200.0 * (strain_pct / 50.0) ** 1.5
+    with pytest.raises(sf.InvalidInputError, match=r"'strain'.*at most 5.*Got 'strains up to 50'.*percentages"):
+        sf.TensileCurve(strain_pct, force)
+    with pytest.raises(sf.InvalidInputError, match=r"'strain'.*strain of 50 with strain_unit='fraction'.*"
+                       r"strain_unit='%'"):
+        sf.TensileCurve.from_arrays(force, specimen_width=0.05, strain=strain_pct, branch="loading")
+    with pytest.raises(sf.InvalidInputError, match=r"'extension'.*gauge_length.*metres"):
+        sf.TensileCurve.from_arrays(force, specimen_width=0.05, extension=strain_pct, extension_unit="m",
+                                    gauge_length=0.1, branch="loading")
+    ok = sf.TensileCurve.from_arrays(force, specimen_width=0.05, strain=strain_pct, strain_unit="%", branch="loading")
+    assert ok.strain[-1] == pytest.approx(0.5)
+
+
+def test_percent_strains_in_a_csv_given_as_fractions(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "pct.csv"
+    path.write_text("strain,force\n" + "".join(f"{e:g},{0.02 * e**1.5:g}\n" for e in range(0, 55, 5)))
+    with pytest.raises(sf.InvalidInputError, match=r"file line 12.*strain_unit='%'"):
+        sf.TensileCurve.from_csv(path, force_column="force", strain_column="strain", strain_unit="fraction",
+                                 specimen_width=0.05, branch="loading")
+
+
+def test_unknown_fabric_name_lists_close_names() -> None:
+    with pytest.raises(sf.UnknownNameError, match=r"'Power Net'.*Did you mean 'power_net'") as info:
+        sf.FABRICS["Power Net"]
+    err = info.value
+    assert isinstance(err, KeyError) and isinstance(err, sf.SupportFemError)
+    assert err.close[0] == "power_net" and err.name == "Power Net"
+    assert str(err).startswith("No library fabric")  # the message itself, not KeyError's repr
+    assert sf.FABRICS[err.close[0]].name == "power_net"  # the suggested name works
+    with pytest.raises(sf.UnknownNameError, match=r"'spacer'.*'spacer_fabric'"):
+        sf.FABRICS["spacer"]
+    assert sf.FABRICS.get("Power Net") is None  # Mapping semantics unchanged
+    with pytest.raises(sf.InvalidInputError, match=r"'name'.*Did you mean 'power_net'"):
+        sf.library_fabric("Power-Net")
+
+
+def _ellipsoid_file(tmp_path, name: str, **kwargs):  # type: ignore[no-untyped-def]
+    import meshio
+
+    body = sf.TriangulatedBody.ellipsoid(0.15, 0.12, 0.30, 3)
+    path = tmp_path / name
+    meshio.write_points_cells(path, body.vertices, [("triangle", body.triangles.astype(np.int32))], **kwargs)
+    return path
+
+
+@pytest.mark.parametrize("binary", [True, False])
+@pytest.mark.parametrize("fraction", [0.2, 0.6, 0.97])
+def test_truncated_ply_is_reported_as_truncated(tmp_path, binary: bool, fraction: float) -> None:  # type: ignore[no-untyped-def]
+    path = _ellipsoid_file(tmp_path, "body.ply", binary=binary)
+    data = path.read_bytes()
+    cut = tmp_path / "cut.ply"
+    cut.write_bytes(data[: int(fraction * len(data))])
+    with pytest.raises(sf.MeshReadError, match=r"truncated.*header declares 92 vertices, 180 faces") as info:
+        sf.read_body(cut)
+    assert "IndexError" not in str(info.value) and "cut.ply" in str(info.value)
+    assert sf.read_body(path).n_triangles == 180  # the whole file reads
+
+
+def test_truncated_header_and_other_formats(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    path = _ellipsoid_file(tmp_path, "body.ply", binary=False)
+    head = path.read_bytes()[:60]
+    (tmp_path / "head.ply").write_bytes(head)
+    with pytest.raises(sf.MeshReadError, match="end_header"):
+        sf.read_body(tmp_path / "head.ply")
+    body = sf.TriangulatedBody.ellipsoid(0.15, 0.12, 0.30, 3)
+    for name, kwargs, pattern in (("b.stl", {"binary": True}, "binary STL.*truncated.*180 facets"),
+                                  ("a.stl", {}, "endsolid.*truncated"),
+                                  ("b.obj", {}, "truncated: its last"),
+                                  ("b.vtu", {}, "VTKFile.*truncated")):
+        full = tmp_path / name
+        sf.write_body(body, full, **kwargs)
+        data = full.read_bytes()
+        (tmp_path / f"cut_{name}").write_bytes(data[: len(data) // 2 + 7])
+        with pytest.raises(sf.MeshReadError, match=pattern):
+            sf.read_body(tmp_path / f"cut_{name}")
+        assert sf.read_body(full).n_triangles == 180
+
+
+def test_open_tetrahedron_is_reported_as_open(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import meshio
+
+    v = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.3, 0.0], [0.0, 0.0, 0.3]])
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2]], dtype=np.int32)  # the face (1, 2, 3) is missing
+    meshio.write_points_cells(tmp_path / "tet.ply", v, [("triangle", t)])
+    for check in (True, False):
+        with pytest.raises(sf.MeshReadError, match=r"open surface \(3 boundary edges") as info:
+            sf.read_body(tmp_path / "tet.ply", check=check)
+        assert "m >= 4" not in str(info.value)
+    closed = np.vstack([t, [[1, 2, 3]]])
+    meshio.write_points_cells(tmp_path / "closed.ply", v, [("triangle", closed)])
+    assert sf.read_body(tmp_path / "closed.ply").n_triangles == 4
+
+
+def test_csv_column_index_beyond_the_file(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "two.csv"
+    path.write_text("strain,force\n0,0\n10,1\n20,3\n30,6\n")
+    with pytest.raises(sf.InvalidInputError, match=r"'force_column'.*index 7.*2 column\(s\)") as info:
+        sf.TensileCurve.from_csv(path, force_column=7, strain_column=0, specimen_width=0.05, branch="loading")
+    assert "NaN" not in str(info.value)
+    with pytest.raises(sf.InvalidInputError, match=r"'strain_column'.*index 2"):
+        sf.TensileCurve.from_csv(path, force_column="force", strain_column=2, specimen_width=0.05, branch="loading")
+    curve = sf.TensileCurve.from_csv(path, force_column=1, strain_column=0, specimen_width=0.05, branch="loading")
+    assert curve.force_per_width[-1] == pytest.approx(6.0 / 0.05)

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from skfem import MeshTri
 
 from .._validation import check_array, check_choice, check_positive, check_real, fail
-from .pattern import PatternMesh, merge_seam
+from .pattern import PatternMesh, ceil_count, check_mesh_size, merge_seam
 
 __all__ = [
     "ZONE_NAMES",
@@ -377,6 +377,11 @@ class BeltPattern:
         L = self.loop_length
         if h > L / 6.0:
             raise fail("element_size", f"at most a sixth of the loop length ({L / 6:g} m)", element_size)
+        widest = max(self.front_width, self.side_width, self.back_width)
+        # columns: L/h plus at most two extra per section boundary; rows: widest/h
+        columns = ceil_count(L / h) + 2.0 * len(self._d_breaks(required_only=False))
+        check_mesh_size(2.0 * columns * ceil_count(widest / h - 1e-9), h, area=L * widest,
+                        what=f"a belt pattern of loop length {L:g} m and width up to {widest:g} m")
         d_nodes = self._column_distances(h)
         u = self._u_from_d(d_nodes)
         nu = len(u) - 1

@@ -11,6 +11,7 @@ unrolled pattern plus the map that merges seam nodes.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -19,11 +20,63 @@ from numpy.typing import NDArray
 from skfem import MeshTri
 
 from .._validation import check_positive, fail
+from ..errors import InvalidInputError
 
-__all__ = ["Band", "PatternMesh"]
+__all__ = ["BYTES_PER_ELEMENT", "MAX_PATTERN_ELEMENTS", "Band", "PatternMesh", "check_mesh_size"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+#: Largest pattern triangulation :meth:`Band.mesh` and :meth:`BeltPattern.mesh` build. A solve
+#: needs about :data:`BYTES_PER_ELEMENT` per triangle, so the limit (~8 GB) keeps a solve on a
+#: workstation; ``element_size=1e-4`` on a 10 cm band (~17 million triangles, ~270 GB) is refused
+#: before anything is allocated instead of running the machine out of memory.
+MAX_PATTERN_ELEMENTS = 500_000
+
+#: Estimated peak memory of :func:`supportfem.solve_wearing` per pattern triangle [bytes]: the
+#: resident-set growth measured on a 0.85 × 0.10 m band on a cylinder was 8.4 kB (1,700
+#: triangles), 8.7 kB (6,800) and 12.9 kB (27,200) per triangle (it grows with the fill of the
+#: sparse factorisation); rounded up.
+BYTES_PER_ELEMENT = 16_000
+
+
+def check_mesh_size(n_elements: float, element_size: float, *, area: float, what: str) -> None:
+    """Refuse a pattern mesh of more than :data:`MAX_PATTERN_ELEMENTS` triangles.
+
+    ``n_elements`` is the (estimated) triangle count at ``element_size`` [m] — a float, so an
+    absurd element size cannot overflow it; ``area`` [m²] is the area the triangles cover
+    (``n ≈ 2 area / h²`` gives the smallest element size within the limit) and ``what`` names
+    the pattern in the message.
+    """
+    if n_elements <= MAX_PATTERN_ELEMENTS:
+        return
+    memory = n_elements * BYTES_PER_ELEMENT
+    h_min = math.sqrt(2.0 * area / MAX_PATTERN_ELEMENTS)
+    if not math.isfinite(n_elements):
+        count, need = "more than 1e308", "more memory than any computer has"
+    else:
+        count = f"{n_elements:,.0f}" if n_elements < 1e15 else f"{n_elements:.3g}"
+        need = f"about {_bytes(memory)} of memory"
+    limit_gb = MAX_PATTERN_ELEMENTS * BYTES_PER_ELEMENT / 1e9
+    raise InvalidInputError(
+        f"The 'element_size' parameter must give at most {MAX_PATTERN_ELEMENTS:,} triangles on {what} "
+        f"(supportfem.geometry.pattern.MAX_PATTERN_ELEMENTS, about {limit_gb:.0f} GB for a solve). "
+        f"Got element_size={element_size:g} m instead, which makes about {count} triangles and "
+        f"needs {need}. Use element_size >= {h_min:.2g} m (pressure maps are usually "
+        "computed at 5-15 mm)."
+    )
+
+
+def ceil_count(x: float) -> float:
+    """``ceil(x)`` as a float; ``x`` itself when it is too large (or infinite) to round."""
+    return float(math.ceil(x)) if x < 1e15 else x
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 1e3:.3g} kB"
 
 
 @dataclass(frozen=True)
@@ -154,6 +207,8 @@ class Band:
             raise fail("element_size", f"at most the band width {self.width:g} m", element_size)
         if h > self.length / 3.0:
             raise fail("element_size", f"at most a third of the band length ({self.length / 3:g} m)", element_size)
+        estimate = 2.0 * max(3.0, ceil_count(self.length / h - 1e-9)) * max(1.0, ceil_count(self.width / h - 1e-9))
+        check_mesh_size(estimate, h, area=self.length * self.width, what=f"a {self.length:g} m x {self.width:g} m band")
         m = _structured(self.length, self.width, h)
         if self.closed:
             node_map = merge_seam(m, self.length)

@@ -28,6 +28,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from ..errors import InvalidInputError, MeshReadError
+from ._filecheck import file_problem
+from ._topology import Topology
 from .trimesh import TriangulatedBody, merge_vertices
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
@@ -121,6 +123,9 @@ def read_body(
         raise MeshReadError(f"Could not read the surface file '{p}': no such file.")
     if p.stat().st_size == 0:
         raise MeshReadError(f"Could not read the surface file '{p}': the file is empty.")
+    problem = file_problem(p, file_format)
+    if problem:
+        raise MeshReadError(f"Could not read the surface file '{p}': {problem}.")
     mesh = _call_meshio(p, "read", lambda: meshio.read(p, file_format=file_format))
     blocks = [np.asarray(c.data) for c in mesh.cells if c.type == "triangle"]
     if not blocks:
@@ -155,10 +160,12 @@ def read_body(
         first[inverse[::-1]] = np.arange(len(inverse))[::-1]
         thickness = thickness[first]
     label = p.stem if name is None else str(name)
+    if check or len(tri) < 4:
+        _check_closed(tri, len(pts), p)
     if not check:
-        return TriangulatedBody(pts, tri, tissue_thickness=thickness, name=label, check=False)
+        return _body(p, pts, tri, thickness, label)
     _check_extent(pts, unit)
-    body = TriangulatedBody(pts, tri, tissue_thickness=thickness, name=label, check=False)
+    body = _body(p, pts, tri, thickness, label)
     _check_surface(body, p, orient)
     if not body.is_oriented():
         body = body.oriented()
@@ -166,6 +173,36 @@ def read_body(
         return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, name=label, check=True)
     except InvalidInputError as exc:
         raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
+
+
+def _body(path: Path, pts: FloatArray, tri: IntArray, thickness: FloatArray | None, label: str) -> TriangulatedBody:
+    try:
+        return TriangulatedBody(pts, tri, tissue_thickness=thickness, name=label, check=False)
+    except InvalidInputError as exc:
+        raise MeshReadError(f"Could not use the surface file '{path}': {exc}") from exc
+
+
+def _check_closed(tri: IntArray, n_vertices: int, path: Path) -> None:
+    """Refuse an open or non-manifold surface, saying which and how many edges."""
+    topo = Topology(tri, n_vertices)
+    over = np.flatnonzero(topo.edge_count > 2)
+    boundary = np.flatnonzero(topo.edge_count == 1)
+    if len(boundary):
+        e = int(boundary[0])
+        a, b = (int(i) for i in topo.edges[e])
+        raise MeshReadError(
+            f"Could not use the surface file '{path}': it is an open surface ({len(boundary)} boundary "
+            f"edges, e.g. edge ({a}, {b}) of triangle {topo.edge_triangles(e)[0]}, that belong to one triangle "
+            f"only; {len(tri)} triangles in all). A body must be a closed surface: fill the holes in the scan "
+            "(e.g. close the cut ends with caps) before reading it."
+        )
+    if len(over):
+        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
+    if len(tri) < 4:
+        raise MeshReadError(
+            f"Could not use the surface file '{path}': it holds {len(tri)} triangle(s); a closed surface has at "
+            "least 4 (a tetrahedron)."
+        )
 
 
 def _check_extent(pts: FloatArray, unit: str) -> None:

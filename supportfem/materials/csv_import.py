@@ -154,6 +154,14 @@ def _locate_columns(
         else:
             if v < 0:
                 raise fail(f"{k}_column", "a non-negative column index", v)
+            width = max((len(row) for row in table[header_row + 1 :] if any(c.strip() for c in row)), default=0)
+            if v >= width:
+                shown = f" ({', '.join(repr(c.strip()) for c in header)})" if header else ""
+                raise InvalidInputError(
+                    f"The '{k}_column' parameter must be a column of {path.name}. Got column index {v} instead, but "
+                    f"the file has {width} column(s) (indices 0 to {width - 1}){shown}; check the delimiter "
+                    "(the 'delimiter' parameter) or choose the column by its header name."
+                )
             index[k] = int(v)
             names[k] = header[v].strip() if v < len(header) else f"#{v}"
     return header_row, index, names

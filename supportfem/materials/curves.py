@@ -27,9 +27,14 @@ from scipy.interpolate import PchipInterpolator
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
 
-__all__ = ["TensileCurve"]
+__all__ = ["MAX_STRAIN", "TensileCurve"]
 
 FloatArray = NDArray[np.float64]
+
+#: Largest engineering strain [-] a tensile curve may reach (500 %). Elastic knits break at
+#: roughly 100–400 % elongation, so a curve beyond it is almost surely in percent (0…50 for
+#: 0…50 %); it is refused with that hint instead of being read as a strain of 50.
+MAX_STRAIN = 5.0
 
 
 class TensileCurve:
@@ -464,6 +469,13 @@ def _validate_points(eps: FloatArray, force: FloatArray, branch: str) -> None:
         raise fail("force_per_width", f"an array of the same length as 'strain' ({len(eps)})", f"length {len(force)}")
     if abs(eps[0]) > 1e-12 or abs(force[0]) > 1e-12 * max(1.0, float(np.max(np.abs(force)))):
         raise fail("strain", "a curve starting at (0, 0)", f"first point ({eps[0]:g}, {force[0]:g})")
+    if eps[-1] > MAX_STRAIN:
+        expected = f"engineering strains as fractions, at most {MAX_STRAIN:g} ({100 * MAX_STRAIN:.0f} %)"
+        raise InvalidInputError(
+            f"{fail('strain', expected, f'strains up to {eps[-1]:g}')}"
+            " They look like percentages: divide them by 100, or read the record with "
+            "TensileCurve.from_arrays(..., strain_unit='%')."
+        )
     steps = np.diff(eps)
     if np.any(steps <= 0.0):
         row = int(np.argmax(steps <= 0.0)) + 1

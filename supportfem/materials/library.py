@@ -48,13 +48,15 @@ and Vilhena & Ramalho, Lubricants 4 (2016) 6.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 
-from .._validation import check_choice, check_real
+from .._validation import check_choice, check_real, fail
+from ..errors import InvalidInputError, UnknownNameError
 from .curves import TensileCurve
 from .fabric import Fabric
 
@@ -151,6 +153,9 @@ def library_fabric(
     orientation
         Angle [rad] of the wale from the band's length direction (0: wale around the body).
     """
+    if isinstance(name, str) and name not in FABRIC_NAMES and (close := close_fabric_names(name)):
+        raise InvalidInputError(f"{fail('name', 'one of ' + ', '.join(map(repr, FABRIC_NAMES)), name)} "
+                                f"Did you mean {' or '.join(map(repr, close))}?")
     key = check_choice(name, "name", FABRIC_NAMES)
     br = check_choice(branch, "branch", ("loading", "unloading"))
     r = check_real(relaxation, "relaxation", low=0.0, high=1.0, high_inclusive=False)
@@ -168,10 +173,45 @@ def library_fabric(
     return fab
 
 
+def _normalised(name: str) -> str:
+    return "_".join(name.strip().lower().replace("-", " ").replace("_", " ").split())
+
+
+def close_fabric_names(name: str) -> list[str]:
+    """Library names close to ``name`` (best first): its spelling with ``_`` for spaces and
+    hyphens in lower case if that is a name, then :func:`difflib.get_close_matches`."""
+    norm = _normalised(name)
+    out = [norm] if norm in FABRIC_NAMES else []
+    for cand in difflib.get_close_matches(norm, FABRIC_NAMES, n=3, cutoff=0.5):
+        if cand not in out:
+            out.append(cand)
+    return out
+
+
+def unknown_fabric(name: object) -> UnknownNameError:
+    """The error for a fabric name that is not in the library (a :class:`KeyError`)."""
+    close = close_fabric_names(name) if isinstance(name, str) else []
+    hint = f" Did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+    return UnknownNameError(
+        f"No library fabric named {name!r}.{hint} The library has: {', '.join(FABRIC_NAMES)}.",
+        name=str(name), close=close,
+    )
+
+
+class _Fabrics(dict[str, Fabric]):
+    """The dict behind :data:`FABRICS`: a missing name raises :class:`UnknownNameError`."""
+
+    def __missing__(self, key: str) -> Fabric:
+        raise unknown_fabric(key)
+
+
 def _build() -> Mapping[str, Fabric]:
-    return MappingProxyType({k: library_fabric(k) for k in FABRIC_NAMES})
+    return MappingProxyType(_Fabrics({k: library_fabric(k) for k in FABRIC_NAMES}))
 
 
 FABRICS: Mapping[str, Fabric] = _build()
-"""Read-only mapping name → :class:`Fabric` (unloading branches, wale around the body)."""
+"""Read-only mapping name → :class:`Fabric` (unloading branches, wale around the body).
+
+An unknown name raises :class:`~supportfem.errors.UnknownNameError` (a ``KeyError``) listing
+the close names: ``FABRICS["Power Net"]`` suggests ``'power_net'``."""
 

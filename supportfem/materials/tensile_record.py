@@ -51,7 +51,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
-from .curves import TensileCurve
+from .curves import MAX_STRAIN, TensileCurve
 
 __all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "Rows", "curve_from_arrays"]
 
@@ -226,14 +226,31 @@ def _strain(
     if strain is not None:
         su = check_choice(strain_unit, "strain_unit", tuple(STRAIN_UNITS))
         s = check_array(strain, "strain", shape=(n,), finite=False)
-        return _finite(s, "strain", rows) * STRAIN_UNITS[su]
+        eps = _finite(s, "strain", rows) * STRAIN_UNITS[su]
+        hint = ("They look like percentages: pass strain_unit='%'." if su == "fraction" and
+                float(np.max(eps)) <= 100.0 * MAX_STRAIN else "Check the strain column and 'strain_unit'.")
+        return _plausible(eps, "strain", f"strain_unit={su!r}", hint, rows)
     eu = check_choice(extension_unit, "extension_unit", tuple(LENGTH_UNITS))
     if gauge_length is None:
         raise fail("gauge_length", "the initial gauge length [m] when strains come from extensions", None)
     g = check_positive(gauge_length, "gauge_length")
     assert extension is not None
     ext = check_array(extension, "extension", shape=(n,), finite=False)
-    return _finite(ext, "extension", rows) * LENGTH_UNITS[eu] / g
+    eps = _finite(ext, "extension", rows) * LENGTH_UNITS[eu] / g
+    return _plausible(eps, "extension", f"extension_unit={eu!r} and gauge_length={g:g} m",
+                      "Check 'extension_unit' and that 'gauge_length' is in metres.", rows)
+
+
+def _plausible(eps: FloatArray, quantity: str, units: str, hint: str, rows: Rows) -> FloatArray:
+    """``eps`` if no strain exceeds :data:`~supportfem.materials.curves.MAX_STRAIN`, else the error with a hint."""
+    if len(eps) and float(np.max(eps)) > MAX_STRAIN:
+        i = int(np.argmax(eps))
+        raise InvalidInputError(
+            f"The '{quantity}' parameter must give engineering strains of at most {MAX_STRAIN:g} "
+            f"({100 * MAX_STRAIN:.0f} %). Got a strain of {float(eps[i]):g} with {units} at {rows.where(quantity, i)} "
+            f"instead. {hint}"
+        )
+    return eps
 
 
 def _cycles_from_column(eps: FloatArray, cyc: FloatArray) -> list[tuple[int, IntArray]]:
