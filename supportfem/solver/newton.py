@@ -14,10 +14,19 @@ near convergence the energy test is noise and let a frictional step on the torso
 residuals of 1e-9 and 8e-6 until it ran out of iterations. A first iteration whose *predictor*
 tangent (``first=True``) gives no descent or no acceptable step is redone with the true tangent
 before the shift is raised (capstan strap: symmetric hang 695 → 172 iterations, 0.95·e^{μπ} hold 720 → 516).
+
+Non-finite values: a NaN or an infinity in the energy, the residual, the tangent or the force
+scale of the start state or of an accepted iterate stops the solve at once with a
+:class:`~supportfem.errors.NonFiniteError` (a :class:`~supportfem.errors.ConvergenceError`) naming
+the quantity and the iteration. A *trial* state of the line search that is not finite is
+rejected like any other failed trial (the step is halved); if no step is then accepted, the
+failure reason names the non-finite quantity. A non-finite Newton step (from the linear solver)
+is treated like a failed factorisation (the shift is raised).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Protocol
@@ -26,9 +35,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ..errors import NonFiniteError
 from .linsolve import LinearSolveError, LinearSolver
 
-__all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "proximal_newton"]
+__all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "non_finite", "proximal_newton"]
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -117,6 +127,61 @@ class NewtonOutcome:
     reason: str = ""
 
 
+Evaluation = tuple[float, FloatArray, "sp.csr_matrix | None", float]
+
+
+def non_finite(energy: float, residual: FloatArray, tangent: sp.csr_matrix | None, scale: float) -> str:
+    """The first non-finite quantity of an evaluation, as a phrase (``""`` if all are finite)."""
+    if not math.isfinite(energy):
+        return f"the energy ({energy})"
+    if not bool(np.isfinite(residual).all()):
+        i = int(np.argmax(~np.isfinite(residual)))
+        return f"the residual (dof {i}, node {i // 3}: {residual[i]})"
+    if tangent is not None and not bool(np.isfinite(tangent.data).all()):
+        j = int(np.argmax(~np.isfinite(tangent.data)))
+        row = int(np.searchsorted(tangent.indptr, j, side="right")) - 1
+        return f"the tangent (row {row}, node {row // 3}: {tangent.data[j]})"
+    if not math.isfinite(scale):
+        return f"the force scale ({scale})"
+    return ""
+
+
+def _quantity(phrase: str) -> str:
+    """``"residual"`` from ``"the residual (dof 3, …)"``."""
+    return phrase.removeprefix("the ").split(" (")[0]
+
+
+def _checked(problem: NonlinearProblem, x: FloatArray, *, tangent: bool, first: bool, where: str,
+             iteration: int) -> Evaluation:
+    """``problem.evaluate`` that raises :class:`NonFiniteError` (naming ``where``) on NaN or inf."""
+    try:
+        out = problem.evaluate(x, tangent=tangent, first=first)
+    except NonFiniteError as exc:
+        if exc.iteration >= 0:
+            raise
+        raise NonFiniteError(f"{exc} ({where})", quantity=exc.quantity, iteration=iteration,
+                             remedy=exc.remedy) from exc
+    what = non_finite(*out)
+    if what:
+        raise NonFiniteError(
+            f"Non-finite value in {what} {where}.", quantity=_quantity(what), iteration=iteration,
+            remedy="check the material law, the body and the loads for NaN or inf (a law evaluated outside its "
+            "domain, a body queried far from its surface).",
+        )
+    return out
+
+
+def _trial(problem: NonlinearProblem, x: FloatArray, *, tangent: bool, iteration: int,
+           alpha: float) -> tuple[Evaluation | None, str]:
+    """A line-search trial: ``(evaluation, "")``, or ``(None, why)`` if it is not finite."""
+    try:
+        out = _checked(problem, x, tangent=tangent, first=False, iteration=iteration,
+                       where=f"at a trial state (step length {alpha:g}) of Newton iteration {iteration}")
+    except NonFiniteError as exc:
+        return None, str(exc).split(" Remedy:")[0]
+    return out, ""
+
+
 def newton(
     problem: NonlinearProblem,
     x0: FloatArray,
@@ -136,7 +201,8 @@ def newton(
     history: list[float] = []
     shift = options.initial_shift
     first = options.predictor
-    energy, r, k, scale = problem.evaluate(x, tangent=True, first=first)
+    energy, r, k, scale = _checked(problem, x, tangent=True, first=first, iteration=0,
+                                   where="at the start state of the Newton solve")
     size = float(np.max(np.abs(x), initial=0.0))
     best = np.inf
     best_it = 0
@@ -166,6 +232,8 @@ def newton(
             c = shift * base
             try:
                 dx_free = solve(_shifted(kf, c * mf), -r[free])
+                if not bool(np.isfinite(dx_free).all()):
+                    raise LinearSolveError("non-finite Newton step")
             except LinearSolveError:
                 shift *= 1e3
                 if shift > options.max_shift:
@@ -181,7 +249,8 @@ def newton(
             slope = float(r @ dx)
             if options.line_search == "energy" and slope >= 0.0 and first:
                 first = False
-                _, _, k, _ = problem.evaluate(x, tangent=True, first=False)
+                _, _, k, _ = _checked(problem, x, tangent=True, first=False, iteration=it,
+                                      where=f"in the true tangent of Newton iteration {it}")
                 assert k is not None
                 kf = k if all_free else k[free][:, free]
                 continue
@@ -192,12 +261,19 @@ def newton(
                 continue
             alpha = 1.0
             r2 = float(np.linalg.norm(r[free]))
+            bad_trial = ""
             for _ in range(options.backtracks + 1):
                 xt = x + alpha * dx
                 # after an accepted full step, expect another: evaluate the tangent with the trial
                 # (saves the re-evaluation at the new iterate; wasted only if the step is cut)
                 with_k = alpha == 1.0 and full_steps
-                e_t, r_t, k_t, scale_t = problem.evaluate(xt, tangent=with_k, first=False)
+                trial, why = _trial(problem, xt, tangent=with_k, iteration=it, alpha=alpha)
+                if trial is None:
+                    bad_trial = why  # rejected like any failed trial: halve the step
+                    alpha *= 0.5
+                    continue
+                e_t, r_t, k_t, scale_t = trial
+                bad_trial = ""
                 r2_t = float(np.linalg.norm(r_t[free]))
                 if options.line_search == "energy":
                     # the energy decides only where its predicted change stands above its round-off;
@@ -215,13 +291,15 @@ def newton(
                 if first:
                     # the predictor tangent gave no acceptable step: fall back to the true tangent
                     first = False
-                    _, _, k, _ = problem.evaluate(x, tangent=True, first=False)
+                    _, _, k, _ = _checked(problem, x, tangent=True, first=False, iteration=it,
+                                          where=f"in the true tangent of Newton iteration {it}")
                     assert k is not None
                     kf = k if all_free else k[free][:, free]
                     continue
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
-                    return accept.finish(x, it, "line search failed")
+                    why = f"line search failed ({bad_trial})" if bad_trial else "line search failed"
+                    return accept.finish(x, it, why)
         x = x + alpha * dx
         if alpha == 1.0:
             shift = max(shift * 0.1, 1e-14)
@@ -229,7 +307,8 @@ def newton(
         if alpha == 1.0 and k_t is not None:
             energy, r, k, scale = e_t, r_t, k_t, scale_t
         else:
-            energy, r, k, scale = problem.evaluate(x, tangent=True, first=first)
+            energy, r, k, scale = _checked(problem, x, tangent=True, first=first, iteration=it,
+                                           where=f"at the iterate accepted in Newton iteration {it}")
         full_steps = alpha == 1.0
         if stop is not None:
             why = stop(x)
@@ -329,7 +408,8 @@ def proximal_newton(
     """
     prox = _Proximal(problem, mass)
     x = np.array(x0, dtype=float)
-    _, _, k, _ = problem.evaluate(x, tangent=True, first=True)
+    _, _, k, _ = _checked(problem, x, tangent=True, first=True, iteration=0,
+                          where="at the start state of the proximal continuation")
     assert k is not None
     diag = np.abs(k.diagonal()[free])
     base = float(np.mean(diag)) / float(np.mean(mass[free])) if np.mean(diag) > 0 else 1.0

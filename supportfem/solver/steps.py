@@ -15,6 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from ..errors import NonFiniteError
 from .anderson import AndersonAcceleration
 from .contact import ContactEvaluation, NodalContact
 from .hold import ColumnHold
@@ -59,7 +60,51 @@ class WearingProblem:
             if self.hold is not None:
                 k = (k + self.hold.matrix).tocsr()
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
+        if not (np.isfinite(energy) and np.isfinite(scale) and bool(np.isfinite(r).all())
+                and (k is None or bool(np.isfinite(k.data).all()))):
+            raise _which_part(m.energy, m.residual, m.tangent, c, self.f_ext)
         return energy, r, k, scale
+
+
+def _first_bad(a: FloatArray) -> int:
+    return int(np.argmax(~np.isfinite(a)))
+
+
+def _which_part(
+    m_energy: float, m_residual: FloatArray, m_tangent: sp.csr_matrix | None, c: ContactEvaluation,
+    f_ext: FloatArray,
+) -> NonFiniteError:
+    """The error naming the first non-finite part of a :class:`WearingProblem` evaluation."""
+    what, quantity = "the donning hold's forces", "hold force"
+    if not np.isfinite(m_energy):
+        what, quantity = f"the membrane energy ({m_energy})", "membrane energy"
+    elif not np.all(np.isfinite(m_residual)):
+        i = _first_bad(m_residual)
+        what, quantity = f"the membrane residual (node {i // 3}: {m_residual[i]})", "membrane residual"
+    elif not np.all(np.isfinite(c.normal_force)):
+        i = _first_bad(c.normal_force)
+        what, quantity = f"the contact force (normal force of node {i}: {c.normal_force[i]})", "contact force"
+    elif not np.all(np.isfinite(c.friction_force)):
+        i = _first_bad(c.friction_force.ravel()) // 3
+        what, quantity = f"the contact force (friction force of node {i})", "contact force"
+    elif not np.all(np.isfinite(c.residual)):
+        i = _first_bad(c.residual)
+        what, quantity = f"the contact force (residual of node {i // 3}: {c.residual[i]})", "contact force"
+    elif not np.isfinite(c.energy):
+        what, quantity = f"the contact energy ({c.energy})", "contact energy"
+    elif not np.all(np.isfinite(f_ext)):
+        what, quantity = "the external loads", "external load"
+    elif c.tangent_blocks is not None and not np.all(np.isfinite(c.tangent_blocks)):
+        bad_node = ~np.all(np.isfinite(c.tangent_blocks.reshape(len(c.tangent_blocks), -1)), axis=1)
+        what, quantity = f"the contact tangent (node {int(np.argmax(bad_node))})", "contact tangent"
+    elif m_tangent is not None and not np.all(np.isfinite(m_tangent.data)):
+        # (the kernel's matrix, holding the contact blocks too: those were finite)
+        what, quantity = "the membrane tangent", "membrane tangent"
+    return NonFiniteError(
+        f"Non-finite value in {what}.", quantity=quantity,
+        remedy="check the material law (a curve or law returning NaN), the body (a query returning NaN far "
+        "from its surface) and the loads.",
+    )
 
 
 def newton_or_proximal(
