@@ -23,7 +23,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_real
+from .._validation import check_real, fail
 from ._jet import Jet, cauchy_green_jets
 from .curves import TensileCurve
 
@@ -217,6 +217,8 @@ class IsotropicCurveLaw:
         self.poisson = check_real(poisson, "poisson", low=-1.0, high=1.0, low_inclusive=False, high_inclusive=False)
         self.residual_stiffness = check_real(residual_stiffness, "residual_stiffness", low=0.0, high=0.1)
         self.wrinkle_smoothing = check_real(wrinkle_smoothing, "wrinkle_smoothing", low=0.0, high=0.05)
+        if 0.0 < self.wrinkle_smoothing < 1e-8:  # its energy scale E δ²/2 would underflow to 0
+            raise fail("wrinkle_smoothing", "0 (off) or a strain width in [1e-8, 0.05]", wrinkle_smoothing)
         self._modulus = curve.initial_modulus
 
     @property

@@ -414,7 +414,7 @@ class OrthotropicCurveLaw:
     residual_stiffness
         ``k`` in [0, 0.1], default 1e-3: relative stiffness kept in compressed directions.
     wrinkle_smoothing
-        Strain width ``δ`` in [0, 0.05], default 1e-3, of the C² transition between the taut
+        Strain width ``δ``, 0 (off) or in [1e-8, 0.05], default 1e-3, of the C² transition between the taut
         and the relaxed energy (see :mod:`~supportfem.materials._tension_field`); the fabric
         carries a compression of order ``δ Y`` before it wrinkles. Strip tests stay exact.
     """
@@ -446,6 +446,8 @@ class OrthotropicCurveLaw:
         self.orientation = check_real(orientation, "orientation")
         self.residual_stiffness = check_real(residual_stiffness, "residual_stiffness", low=0.0, high=0.1)
         self.wrinkle_smoothing = check_real(wrinkle_smoothing, "wrinkle_smoothing", low=0.0, high=0.05)
+        if 0.0 < self.wrinkle_smoothing < 1e-8:  # its energy scale E δ²/2 would underflow to 0
+            raise fail("wrinkle_smoothing", "0 (off) or a strain width in [1e-8, 0.05]", wrinkle_smoothing)
         self.wale, self.course = wale, course
         self.shear = shear
         self.poisson = (nu12, nu21)
