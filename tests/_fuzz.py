@@ -19,7 +19,7 @@ BASE = settings.default.max_examples
 
 def examples(fraction: float) -> settings:
     """Settings with ``fraction`` of the profile's ``max_examples`` (at least 5)."""
-    return settings(max_examples=max(5, int(round(BASE * fraction))))
+    return settings(max_examples=max(5, round(BASE * fraction)))
 
 
 def outcome(fn: Callable[[], T]) -> T | None:

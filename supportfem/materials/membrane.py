@@ -210,8 +210,6 @@ class IsotropicCurveLaw:
         wrinkle_smoothing: float = 0.0,
     ) -> None:
         if not isinstance(curve, TensileCurve):  # runtime guard for untyped callers
-            from .._validation import fail  # type: ignore[unreachable]
-
             raise fail("curve", "a TensileCurve", type(curve).__name__)
         self.curve = curve
         self.poisson = check_real(poisson, "poisson", low=-1.0, high=1.0, low_inclusive=False, high_inclusive=False)
