@@ -105,12 +105,16 @@ def _valid_files(workdir: Path) -> dict[str, bytes]:
     return out
 
 
-@pytest.fixture(scope="module")
-def valid_files(workdir: Path) -> dict[str, bytes]:
-    files = _valid_files(workdir)
-    for name, data in files.items():  # every valid file reads back
-        assert sf.read_body(_write(workdir, Path(name).suffix, data)).n_triangles == _BODY.n_triangles
-    return files
+_VALID: dict[str, bytes] = {}
+
+
+def valid_file(workdir: Path, name: str) -> bytes:
+    """The bytes of a valid surface file (written once per session; every one reads back)."""
+    if not _VALID:
+        _VALID.update(_valid_files(workdir))
+        for key, data in _VALID.items():
+            assert sf.read_body(_write(workdir, Path(key).suffix, data)).n_triangles == _BODY.n_triangles
+    return _VALID[name]
 
 
 def _check_body(body: sf.TriangulatedBody | None) -> None:
@@ -124,9 +128,8 @@ def _check_body(body: sf.TriangulatedBody | None) -> None:
                              "body.off"]),
        cut=st.floats(0.0, 1.0), junk=st.binary(min_size=1, max_size=16),
        mode=st.sampled_from(["truncate", "truncate", "overwrite", "insert"]), check=st.booleans())
-def test_damaged_mesh_file(workdir: Path, valid_files: dict[str, bytes], name: str, cut: float, junk: bytes,
-                           mode: str, check: bool) -> None:
-    data = valid_files[name]
+def test_damaged_mesh_file(workdir: Path, name: str, cut: float, junk: bytes, mode: str, check: bool) -> None:
+    data = valid_file(workdir, name)
     at = int(cut * len(data))
     if mode == "truncate":
         damaged = data[:at]

@@ -40,6 +40,7 @@ T = TypeVar("T")
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 PLAUSIBLE_EXTENT = (0.2, 3.0)  # [m] largest bounding-box side of a torso / whole body
+MAX_COORDINATE = 1e6  # [m] no vertex of a body scan lies further from the origin (a corrupt file does)
 
 
 @contextlib.contextmanager
@@ -147,6 +148,12 @@ def read_body(
     if tri.min() < 0 or tri.max() >= len(pts):
         raise MeshReadError(f"Could not use the surface file '{p}': triangle indices out of range.")
     pts = pts * UNITS[unit]
+    far = np.flatnonzero(np.max(np.abs(pts), axis=1) > MAX_COORDINATE)
+    if len(far):
+        raise MeshReadError(
+            f"Could not use the surface file '{p}': vertex {far[0]} has coordinates {pts[far[0]].tolist()} m, beyond "
+            f"{MAX_COORDINATE:g} m from the origin ({len(far)} such vertices): the file is corrupt."
+        )
     thickness = None
     if thickness_field in mesh.point_data:
         thickness = np.asarray(mesh.point_data[thickness_field], dtype=float).reshape(len(pts), -1)[:, 0]

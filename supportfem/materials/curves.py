@@ -27,7 +27,7 @@ from scipy.interpolate import PchipInterpolator
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
 
-__all__ = ["MAX_STRAIN", "TensileCurve"]
+__all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "TensileCurve"]
 
 FloatArray = NDArray[np.float64]
 
@@ -35,6 +35,15 @@ FloatArray = NDArray[np.float64]
 #: roughly 100–400 % elongation, so a curve beyond it is almost surely in percent (0…50 for
 #: 0…50 %); it is refused with that hint instead of being read as a strain of 50.
 MAX_STRAIN = 5.0
+
+#: Smallest strain step between data points, relative to the largest strain: testers resolve
+#: ~1e-5 strain, and points far closer than this make the interpolant's slopes overflow.
+MIN_STRAIN_STEP = 1e-9
+
+#: Largest force per width [N/m] a curve may reach: a steel sheet 1 m thick at yield carries
+#: ~1e9 N/m, belt knits ~1e2–1e4 N/m; far larger numbers are a unit mistake (and overflow the
+#: interpolant's slopes).
+MAX_FORCE_PER_WIDTH = 1e9
 
 
 class TensileCurve:
@@ -480,6 +489,10 @@ def _validate_points(eps: FloatArray, force: FloatArray, branch: str) -> None:
     if np.any(steps <= 0.0):
         row = int(np.argmax(steps <= 0.0)) + 1
         raise fail("strain", "strictly increasing", f"strain[{row}] = {eps[row]:g} after {eps[row - 1]:g}")
+    if np.any(steps < MIN_STRAIN_STEP * eps[-1]):
+        row = int(np.argmax(steps < MIN_STRAIN_STEP * eps[-1])) + 1
+        raise fail("strain", f"points at least {MIN_STRAIN_STEP:g} x the largest strain apart (closer ones are "
+                   "duplicates: drop them)", f"strain[{row}] = {eps[row]:.17g} after {eps[row - 1]:.17g}")
     if np.any(force < 0.0):
         row = int(np.argmax(force < 0.0))
         raise fail("force_per_width", "non-negative", f"force_per_width[{row}] = {force[row]:g}")
@@ -493,6 +506,9 @@ def _validate_points(eps: FloatArray, force: FloatArray, branch: str) -> None:
         )
     if force[-1] <= 0.0:
         raise fail("force_per_width", "a curve with a positive force", "all zeros")
+    if force[-1] > MAX_FORCE_PER_WIDTH:
+        raise fail("force_per_width", f"forces per width in N/m of at most {MAX_FORCE_PER_WIDTH:g} (belt knits carry "
+                   "1e2-1e4 N/m; check the force unit and the specimen width)", f"a largest force of {force[-1]:g}")
 
 
 def log_poisson_ratio(axial_strain: ArrayLike, transverse_strain: ArrayLike) -> float:
