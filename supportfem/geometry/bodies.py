@@ -22,6 +22,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_positive, check_real, fail
 
+#: Range [m] of the dimensions of the analytic bodies: beyond it their closest-point formulas
+#: overflow or underflow (a 1e-300 m or 1e300 m ellipse gave NaN normals), and no body is that size.
+BODY_SIZE_RANGE = (1e-6, 1e6)
+
+
+def _size(value: object, name: str) -> float:
+    """A body dimension [m] within :data:`BODY_SIZE_RANGE`."""
+    return check_real(value, name, low=BODY_SIZE_RANGE[0], high=BODY_SIZE_RANGE[1])
+
 __all__ = [
     "Body",
     "Cone",
@@ -108,7 +117,7 @@ class Cylinder:
     radius: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "radius", check_positive(self.radius, "radius"))
+        object.__setattr__(self, "radius", _size(self.radius, "radius"))
 
     def query(self, points: ArrayLike) -> SurfaceQuery:
         x = _points(points)
@@ -146,9 +155,9 @@ class Cone:
     height: float
 
     def __post_init__(self) -> None:
-        rb = check_positive(self.radius_bottom, "radius_bottom")
-        rt = check_positive(self.radius_top, "radius_top")
-        h = check_positive(self.height, "height")
+        rb = _size(self.radius_bottom, "radius_bottom")
+        rt = _size(self.radius_top, "radius_top")
+        h = _size(self.height, "height")
         object.__setattr__(self, "radius_bottom", rb)
         object.__setattr__(self, "radius_top", rt)
         object.__setattr__(self, "height", h)
@@ -207,8 +216,8 @@ class EllipticCylinder:
     b: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "a", check_positive(self.a, "a"))
-        object.__setattr__(self, "b", check_positive(self.b, "b"))
+        object.__setattr__(self, "a", _size(self.a, "a"))
+        object.__setattr__(self, "b", _size(self.b, "b"))
 
     def _closest_parameter(self, x: FloatArray, y: FloatArray) -> FloatArray:
         """Parameter t of the closest ellipse point (a cos t, b sin t), by safeguarded Newton."""
@@ -240,7 +249,10 @@ class EllipticCylinder:
         kappa = a * b / nn**3
         normal = np.stack([nx, ny, np.zeros(len(x))], axis=1)
         tangent = np.stack([-ny, nx, np.zeros(len(x))], axis=1)
-        factor = kappa / (1.0 + kappa * gap)
+        # ∇n = κ/(1 + κ gap) t tᵀ; at the centre of curvature itself (1 + κ gap = 0, e.g. the axis
+        # of a circular section) the distance is not differentiable: 0 there instead of inf/NaN
+        denom = 1.0 + kappa * gap
+        factor = np.divide(kappa, denom, out=np.zeros_like(denom), where=denom != 0.0)
         hess = factor[:, None, None] * tangent[:, :, None] * tangent[:, None, :]
         closest = np.stack([cx, cy, x[:, 2]], axis=1)
         return SurfaceQuery(gap=gap, normal=normal, closest=closest, hessian=hess)

@@ -30,7 +30,7 @@ from .._validation import check_array, check_choice, check_positive, check_real,
 from ..errors import InvalidInputError, MeshReadError
 from ._filecheck import file_problem
 from ._topology import Topology
-from .trimesh import TriangulatedBody, merge_vertices
+from .trimesh import MAX_COORDINATE, TriangulatedBody, merge_vertices
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
 
@@ -40,7 +40,6 @@ T = TypeVar("T")
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 PLAUSIBLE_EXTENT = (0.2, 3.0)  # [m] largest bounding-box side of a torso / whole body
-MAX_COORDINATE = 1e6  # [m] no vertex of a body scan lies further from the origin (a corrupt file does)
 
 
 @contextlib.contextmanager

@@ -45,10 +45,14 @@ from ._smooth import barycentric_gradients, smooth_query, vertex_normals
 from ._topology import Topology, _orient, merge_vertices
 from .bodies import SurfaceQuery
 
-__all__ = ["Topology", "TriangulatedBody", "merge_vertices"]
+__all__ = ["MAX_COORDINATE", "Topology", "TriangulatedBody", "merge_vertices"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+#: Largest vertex coordinate [m] of a body surface: no body lies further than 1000 km from the
+#: origin, and beyond it areas and closest-point queries overflow (a corrupt file does).
+MAX_COORDINATE = 1e6
 
 
 class TriangulatedBody:
@@ -93,6 +97,10 @@ class TriangulatedBody:
         phong_factor: float = 0.5,
     ) -> None:
         v = check_array(vertices, "vertices", shape=(None, 3), min_len=4)
+        far = np.flatnonzero(np.max(np.abs(v), axis=1) > MAX_COORDINATE)
+        if len(far):
+            raise fail("vertices", f"coordinates [m] within ±{MAX_COORDINATE:g}",
+                       f"vertex {int(far[0])} at {v[far[0]].tolist()} ({len(far)} such vertices)")
         t = checked_triangles(triangles, len(v))
         self.vertices: FloatArray = _frozen(v.astype(float))
         self.triangles: IntArray = _frozen(t)
