@@ -87,6 +87,8 @@ class ManufacturingLimits:
     def check_levels(self, levels: ArrayLike, name: str) -> None:
         """Raise unless every level is within ``[alpha_min, alpha_max]``."""
         a = np.asarray(levels, dtype=float)
+        if a.size == 0 or not np.all(np.isfinite(a)):
+            raise fail(name, "a non-empty array of finite levels", f"{a.size} levels" if a.size == 0 else "NaN or inf")
         if a.min() < self.alpha_min - 1e-12 or a.max() > self.alpha_max + 1e-12:
             raise fail(name, f"levels within the manufacturing bounds [{self.alpha_min:g}, {self.alpha_max:g}]",
                        f"levels in [{a.min():.4g}, {a.max():.4g}]")

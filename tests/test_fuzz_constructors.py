@@ -325,8 +325,10 @@ def test_elastic_field(family: str, alpha: list[float], two_d: bool, length: flo
     field = outcome(build)
     if field is None:
         return
-    levels = field.evaluate(np.array(uv, dtype=float))
-    assert_finite(levels, field.roughness(), field.max_jump())
+    levels = outcome(lambda: field.evaluate(np.array(uv, dtype=float)))  # (refused outside the band)
+    if levels is not None:
+        assert_finite(levels)
+    assert_finite(field.roughness(), field.max_jump())
     assert outcome(lambda: field.evaluate(np.array([[np.nan, 0.0]]))) is None
     other = outcome(lambda: field.with_coefficients(np.full(field.n_coefficients, np.nan)))
     assert other is None

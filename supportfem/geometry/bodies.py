@@ -182,6 +182,7 @@ class Cone:
         # signed distance to the generator line r = R_b - z tan(β) in the meridian plane
         gap = (r - self.radius_bottom) * cb + x[:, 2] * sb
         er = np.stack([x[:, 0] / safe, x[:, 1] / safe, np.zeros(len(x))], axis=1)
+        er[r == 0.0] = (1.0, 0.0, 0.0)  # on the axis: any radial direction (as for the cylinder)
         normal = cb * er
         normal[:, 2] = sb
         closest = x - gap[:, None] * normal

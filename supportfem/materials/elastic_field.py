@@ -65,6 +65,18 @@ def _design(x: FloatArray, t: FloatArray, k: int) -> FloatArray:
     return np.asarray(BSpline.design_matrix(x, t, k).toarray(), dtype=float)
 
 
+#: Largest |level| of a field (1 = the base fabric): beyond it roughness and jumps overflow, and no
+#: knit is a million times stiffer than another.
+MAX_LEVEL = 1e6
+
+
+def _check_magnitude(a: FloatArray, name: str) -> None:
+    if a.size and float(np.max(np.abs(a))) > MAX_LEVEL:
+        i = int(np.argmax(np.abs(a).ravel()))
+        raise fail(name, f"levels of magnitude at most {MAX_LEVEL:g} (1 = the base fabric)",
+                   f"{name}[{i}] = {a.ravel()[i]:g}")
+
+
 class ElasticField:
     """The level field ``e(u, v)``; build it with :meth:`uniform`, :meth:`zones`, :meth:`bspline`
     or :meth:`radial` (see the module docstring). Immutable: :meth:`with_coefficients` returns a
@@ -99,6 +111,7 @@ class ElasticField:
     def uniform(cls, level: float = 1.0) -> ElasticField:
         """The same level everywhere (1 = the base fabric)."""
         lv = check_positive(level, "level")
+        _check_magnitude(np.array([lv]), "level")
         return cls("uniform", np.array([lv]), length=np.inf, width=np.inf, periodic=False)
 
     @classmethod
@@ -109,6 +122,7 @@ class ElasticField:
         length_ = check_positive(length, "length")
         br = check_array(breaks_u, "breaks_u", ndim=1)
         lv = check_array(levels, "levels", ndim=1)
+        _check_magnitude(lv, "levels")
         if len(lv) != len(br) + 1:
             raise fail("levels", f"{len(br) + 1} values (one more than 'breaks_u')", f"{len(lv)} values")
         if np.any(np.diff(br) <= 0.0) or (len(br) and (br[0] <= 0.0 or br[-1] >= length_)):
@@ -174,6 +188,7 @@ class ElasticField:
         a = check_array(alpha, "alpha")
         if a.ndim not in (1, 2) or a.shape[0] < 1 or (a.ndim == 2 and a.shape[1] < 1):
             raise fail("alpha", "an array of shape (n_u,) or (n_u, n_v)", f"shape {a.shape}")
+        _check_magnitude(a, "alpha")
         return a
 
     # -- coefficients -----------------------------------------------------------------------
@@ -191,6 +206,7 @@ class ElasticField:
         a = check_array(alpha, "alpha")
         if a.shape != self._shape:
             raise fail("alpha", f"an array of shape {self._shape}", f"shape {a.shape}")
+        _check_magnitude(a, "alpha")
         if self.family in ("uniform", "zones") and np.any(a <= 0.0):
             i = int(np.argmax(a.ravel() <= 0.0))
             raise fail("alpha", "levels > 0", f"alpha[{i}] = {a.ravel()[i]:g}")

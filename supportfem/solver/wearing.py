@@ -275,6 +275,8 @@ def solve_wearing(
     if continuation is None:
         law_for_defaults = PenaltyContact if contact is None else contact
         continuation = tuple(getattr(law_for_defaults, "continuation", (1e-2, 1e-1, 1.0)))
+    if isinstance(continuation, (str, bytes)) or not hasattr(continuation, "__iter__"):
+        raise fail("continuation", "a sequence of positive factors ending with 1", continuation)
     cont = [check_positive(c, "continuation") for c in continuation]
     if donning not in ("held", "free"):
         raise fail("donning", "'held' or 'free'", donning)
@@ -295,6 +297,10 @@ def solve_wearing(
     solve = get_linear_solver(linear_solver)
 
     level = None
+    if elastic_field is not None and not callable(getattr(elastic_field, "evaluate", None)):
+        raise fail("elastic_field", "an ElasticField (an object with evaluate(uv))", type(elastic_field).__name__)
+    if contact is not None and not isinstance(contact, NormalContactLaw):
+        raise fail("contact", "a NormalContactLaw (PenaltyContact, SoftTissueContact, ...)", type(contact).__name__)
     if elastic_field is not None:
         m = pattern.mesh
         centroids = m.p[:, m.t].mean(axis=1).T
