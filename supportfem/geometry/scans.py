@@ -29,7 +29,9 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from ..errors import InvalidInputError, MeshReadError
 from ..materials.tissue import SoftTissueContact
-from .trimesh import TriangulatedBody, merge_vertices
+from ._filecheck import file_problem
+from ._topology import Topology
+from .trimesh import MAX_COORDINATE, TriangulatedBody, merge_vertices
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
 
@@ -135,6 +137,9 @@ def read_body(
         raise MeshReadError(f"Could not read the surface file '{p}': no such file.")
     if p.stat().st_size == 0:
         raise MeshReadError(f"Could not read the surface file '{p}': the file is empty.")
+    problem = file_problem(p, file_format)
+    if problem:
+        raise MeshReadError(f"Could not read the surface file '{p}': {problem}.")
     mesh = _call_meshio(p, "read", lambda: meshio.read(p, file_format=file_format))
     blocks = [np.asarray(c.data) for c in mesh.cells if c.type == "triangle"]
     if not blocks:
@@ -156,6 +161,12 @@ def read_body(
     if tri.min() < 0 or tri.max() >= len(pts):
         raise MeshReadError(f"Could not use the surface file '{p}': triangle indices out of range.")
     pts = pts * UNITS[unit]
+    far = np.flatnonzero(np.max(np.abs(pts), axis=1) > MAX_COORDINATE)
+    if len(far):
+        raise MeshReadError(
+            f"Could not use the surface file '{p}': vertex {far[0]} has coordinates {pts[far[0]].tolist()} m, beyond "
+            f"{MAX_COORDINATE:g} m from the origin ({len(far)} such vertices): the file is corrupt."
+        )
     thickness = None
     if thickness_field in mesh.point_data:
         thickness = np.asarray(mesh.point_data[thickness_field], dtype=float).reshape(len(pts), -1)[:, 0]
@@ -171,10 +182,12 @@ def read_body(
     if uniform is not None:
         thickness = np.full(len(pts), uniform)
     label = p.stem if name is None else str(name)
+    if check or len(tri) < 4:
+        _check_closed(tri, len(pts), p)
     if not check:
-        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
+        return _body(p, pts, tri, thickness, tissue, label)
     _check_extent(pts, unit)
-    body = TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
+    body = _body(p, pts, tri, thickness, tissue, label)
     _check_surface(body, p, orient)
     if not body.is_oriented():
         body = body.oriented()
@@ -183,6 +196,43 @@ def read_body(
                                 check=True)
     except InvalidInputError as exc:
         raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
+
+
+def _body(
+    path: Path,
+    pts: FloatArray,
+    tri: IntArray,
+    thickness: FloatArray | None,
+    tissue: SoftTissueContact | None,
+    label: str,
+) -> TriangulatedBody:
+    try:
+        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
+    except InvalidInputError as exc:
+        raise MeshReadError(f"Could not use the surface file '{path}': {exc}") from exc
+
+
+def _check_closed(tri: IntArray, n_vertices: int, path: Path) -> None:
+    """Refuse an open or non-manifold surface, saying which and how many edges."""
+    topo = Topology(tri, n_vertices)
+    over = np.flatnonzero(topo.edge_count > 2)
+    boundary = np.flatnonzero(topo.edge_count == 1)
+    if len(boundary):
+        e = int(boundary[0])
+        a, b = (int(i) for i in topo.edges[e])
+        raise MeshReadError(
+            f"Could not use the surface file '{path}': it is an open surface ({len(boundary)} boundary "
+            f"edges, e.g. edge ({a}, {b}) of triangle {topo.edge_triangles(e)[0]}, that belong to one triangle "
+            f"only; {len(tri)} triangles in all). A body must be a closed surface: fill the holes in the scan "
+            "(e.g. close the cut ends with caps) before reading it."
+        )
+    if len(over):
+        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
+    if len(tri) < 4:
+        raise MeshReadError(
+            f"Could not use the surface file '{path}': it holds {len(tri)} triangle(s); a closed surface has at "
+            "least 4 (a tetrahedron)."
+        )
 
 
 def _check_extent(pts: FloatArray, unit: str) -> None:

@@ -282,6 +282,8 @@ def solve_wearing(
         contact = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus))
     if continuation is None:
         continuation = tuple(getattr(contact, "continuation", (1e-2, 1e-1, 1.0)))
+    if isinstance(continuation, (str, bytes)) or not hasattr(continuation, "__iter__"):
+        raise fail("continuation", "a sequence of positive factors ending with 1", continuation)
     cont = [check_positive(c, "continuation") for c in continuation]
     if donning not in ("held", "free"):
         raise fail("donning", "'held' or 'free'", donning)
@@ -303,6 +305,10 @@ def solve_wearing(
     report = progress_reporter(progress)
 
     level = None
+    if elastic_field is not None and not callable(getattr(elastic_field, "evaluate", None)):
+        raise fail("elastic_field", "an ElasticField (an object with evaluate(uv))", type(elastic_field).__name__)
+    if contact is not None and not isinstance(contact, NormalContactLaw):
+        raise fail("contact", "a NormalContactLaw (PenaltyContact, SoftTissueContact, ...)", type(contact).__name__)
     if elastic_field is not None:
         m = pattern.mesh
         centroids = m.p[:, m.t].mean(axis=1).T
