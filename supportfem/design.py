@@ -5,14 +5,14 @@ dimensionless level multiplying the fabric's membrane energy, see
 :class:`supportfem.materials.elastic_field.ElasticField`) is what distinguishes the four
 reference schemes of :func:`reference_schemes`:
 
-=================== ===========================================================================
-``"uniform"``       one level everywhere (:func:`uniform_scheme`)
+==================== ===========================================================================
+``"uniform"``        one level everywhere (:func:`uniform_scheme`)
 ``"front_enhanced"`` a stiffer front support panel, the rest uniform (:func:`front_enhanced_scheme`)
-``"three_zone"``    piecewise-constant front / sides / lumbar with sharp boundaries
-                    (:func:`three_zone_scheme`)
-``"gradient"``      a smooth cubic B-spline field over a control grid, within the manufacturability
-                    limits (:func:`gradient_scheme`)
-=================== ===========================================================================
+``"three_zone"``     piecewise-constant front / sides / lumbar with sharp boundaries
+                     (:func:`three_zone_scheme`)
+``"gradient"``       a smooth cubic B-spline field over a control grid, within the manufacturability
+                     limits (:func:`gradient_scheme`)
+==================== ===========================================================================
 
 **Fair comparison.** Every scheme is normalised to the same area-weighted mean level
 ``ᾱ = (1/A) ∫ α dA`` over the pattern (default 1), so the schemes differ in how the elastic

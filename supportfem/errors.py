@@ -4,15 +4,15 @@ Every exception the library raises on purpose derives from :class:`SupportFemErr
 *and* from the builtin type a caller would expect, so ``except ValueError`` keeps
 working for code that does not know supportfem:
 
-=============================  =====================  =========================================
-exception                      builtin base           raised when
-=============================  =====================  =========================================
-:class:`InvalidInputError`     :class:`ValueError`    an argument is out of range / malformed
-:class:`JournalMismatchError`  :class:`ValueError`    a journal holds a run with other settings
-:class:`ConvergenceError`      :class:`RuntimeError`  Newton failed; carries the history
-:class:`MeshReadError`         :class:`OSError`       a body scan cannot be read
-:class:`MissingDependencyError` :class:`ImportError`  an optional extra is not installed
-=============================  =====================  =========================================
+===============================  =====================  =========================================
+exception                        builtin base           raised when
+===============================  =====================  =========================================
+:class:`InvalidInputError`       :class:`ValueError`    an argument is out of range / malformed
+:class:`JournalMismatchError`    :class:`ValueError`    a journal holds a run with other settings
+:class:`ConvergenceError`        :class:`RuntimeError`  Newton failed; carries the history
+:class:`MeshReadError`           :class:`OSError`       a body scan cannot be read
+:class:`MissingDependencyError`  :class:`ImportError`   an optional extra is not installed
+===============================  =====================  =========================================
 
 Warnings: :class:`ExtrapolationWarning` (a tensile curve is evaluated beyond its last data
 point) and :class:`SupportFemWarning` (base class).

@@ -1,0 +1,140 @@
+"""Sphinx configuration of the supportfem documentation.
+
+Build: ``python -m sphinx -W -b html docs docs/_build/html`` (the ``docs`` extra installs what it needs).
+Markdown pages are read by MyST, docstrings (numpy style) by numpydoc, and every script of
+``examples/`` is executed by sphinx-gallery into ``docs/auto_examples/``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(HERE))
+
+from _api import write_pages  # noqa: E402
+
+import supportfem  # noqa: E402
+
+project = "supportfem"
+author = "supportfem developers"
+copyright = "supportfem developers"
+release = supportfem.__version__
+version = release
+
+extensions = [
+    "myst_parser",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+    "sphinx_gallery.gen_gallery",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+exclude_patterns = ["_build", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py",
+                    "auto_examples/*.zip", "auto_examples/*.json", "auto_examples/*.md5"]
+templates_path: list[str] = []
+
+# --- MyST: $…$ / $$…$$ maths, anchors for the headings, ``{include}`` of generated pages
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
+myst_heading_anchors = 3
+suppress_warnings = ["myst.header", "config.cache"]
+
+# --- autodoc + numpydoc
+autodoc_member_order = "bysource"
+autodoc_inherit_docstrings = False  # e.g. Executor.submit's docstring is not numpy style
+autodoc_typehints = "none"          # the numpy-style docstrings state types and units themselves
+autodoc_default_options = {"exclude-members": "__init__, __new__, __post_init__"}
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_validation_checks: set[str] = set()
+numpydoc_xref_param_type = False
+
+# --- sphinx-gallery: every script of examples/ is a gallery example
+QUICK = os.environ.get("SUPPORTFEM_DOCS_QUICK", "1") != "0"
+
+
+def _unmanaged_figures(block: Any, block_vars: dict[str, Any], gallery_conf: dict[str, Any]) -> str:
+    """Scrape matplotlib ``Figure`` objects made without pyplot (``supportfem.plot`` returns them).
+
+    They are found in the example's globals (directly, or in a list/dict/tuple value) and
+    saved once each, in the order they appear.
+    """
+    from matplotlib.figure import Figure
+    from sphinx_gallery.scrapers import figure_rst
+
+    seen = block_vars.setdefault("_supportfem_seen", set())
+    found: list[Figure] = []
+
+    def visit(value: Any, depth: int = 0) -> None:
+        if isinstance(value, Figure):
+            if id(value) not in seen and getattr(value.canvas, "manager", None) is None:
+                seen.add(id(value))
+                found.append(value)
+        elif depth < 2 and isinstance(value, dict):
+            for item in value.values():
+                visit(item, depth + 1)
+        elif depth < 2 and isinstance(value, (list, tuple)):
+            for item in value:
+                visit(item, depth + 1)
+
+    for value in list(block_vars["example_globals"].values()):
+        visit(value)
+    paths = []
+    for fig, path in zip(found, block_vars["image_path_iterator"], strict=False):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
+        fig.savefig(path, dpi=100)
+        paths.append(path)
+    return figure_rst(paths, gallery_conf["src_dir"])
+
+
+sphinx_gallery_conf = {
+    "examples_dirs": str(ROOT / "examples"),
+    "gallery_dirs": str(HERE / "auto_examples"),
+    "filename_pattern": r"\.py$",          # every script is executed
+    "ignore_pattern": r"(__init__|_[a-z0-9_]+)\.py$",
+    "image_scrapers": ("matplotlib", _unmanaged_figures),
+    "download_all_examples": False,
+    "plot_gallery": os.environ.get("SUPPORTFEM_DOCS_GALLERY", "1") != "0",
+    "remove_config_comments": True,
+    "within_subsection_order": "FileNameSortKey",
+    "abort_on_example_error": True,
+    "reset_modules": ("matplotlib",),
+    "capture_repr": (),
+    "show_memory": False,
+    "show_signature": False,
+    "line_numbers": False,
+    "min_reported_time": 1,
+}
+
+# --- HTML
+try:
+    import pydata_sphinx_theme  # noqa: F401
+
+    html_theme = "pydata_sphinx_theme"
+    html_theme_options = {
+        "navigation_depth": 2,
+        "show_toc_level": 2,
+    }
+except ImportError:  # pragma: no cover - the default theme
+    html_theme = "alabaster"
+html_title = f"supportfem {release}"
+html_static_path: list[str] = []
+html_show_sourcelink = False
+
+
+def _generate_api(app: Any) -> None:
+    write_pages(HERE / "api" / "generated")
+
+
+def setup(app: Any) -> None:
+    app.connect("builder-inited", _generate_api, priority=100)
