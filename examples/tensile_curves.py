@@ -1,4 +1,6 @@
-"""From tensile-tester records to an orthotropic belt fabric, and back.
+"""
+Tensile curves: from tensile-tester records to an orthotropic fabric, and back
+==============================================================================
 
 Loads the (synthetic) cyclic strip-test records of ``tests/data`` — wale, course and bias —
 takes the unloading branch of the last cycle (the branch a worn belt follows), builds an
@@ -7,7 +9,8 @@ tests with the law itself and plots the measured points against the simulated cu
 also reports the Laplace pressure the fabric and the library's power net give on a 100 cm
 girth.
 
-Run ``python examples/tensile_curves.py [output_dir]``; ``main()`` returns the numbers.
+Run ``python examples/tensile_curves.py [output_dir]``; ``main()`` returns the numbers and the
+figure (also written as ``tensile_curves.png`` into ``output_dir``, default a temporary directory).
 """
 
 from __future__ import annotations
@@ -74,7 +77,6 @@ def main(output_dir: str | Path | None = None) -> dict[str, Any]:
     fig.tight_layout()
     png = out / "tensile_curves.png"
     fig.savefig(png, dpi=120)
-    plt.close(fig)
 
     radius = GIRTH / (2 * np.pi)
     pre = np.array([0.15, 0.30])
@@ -87,10 +89,12 @@ def main(output_dir: str | Path | None = None) -> dict[str, Any]:
         "record_pressure_kpa": (law.uniaxial_tension(1.0 + pre) / radius / 1000.0).tolist(),
         "power_net_pressure_kpa": (net.uniaxial_tension(1.0 + pre) / radius / 1000.0).tolist(),
         "png": str(png),
+        "figure": fig,
     }
 
 
 if __name__ == "__main__":
     result = main(sys.argv[1] if len(sys.argv) > 1 else None)
     for name, value in result.items():
-        print(f"{name}: {value}")
+        if name != "figure":
+            print(f"{name}: {value}")

@@ -1,13 +1,21 @@
-"""Gallery of the parametric pregnant torso: weeks 24, 30 and 36, and the four postures.
+"""
+The pregnant torso by week and posture
+======================================
+
+The parametric torso of a 1.63 m, 65 kg woman at weeks 24, 30 and 36 (the abdomen grows by the
+clinical growth rules: fundal height, navel girth, protrusion), and the 30-week torso in the four
+postures of the study (standing, walking, turning, sitting), seen from the side and three-quarter.
 
 Run ``python examples/torso_gallery.py [output_dir]``; two PNG files are written
-(``torso_weeks.png``, ``torso_postures.png``) and the measured numbers are printed.
-:func:`main` returns them as a dictionary (used by ``tests/test_example_torso.py``).
+(``torso_weeks.png``, ``torso_postures.png``, into a temporary directory by default) and the
+measured numbers are printed. ``main`` returns them as a dictionary (used by
+``tests/test_example_torso.py``).
 """
 
 from __future__ import annotations
 
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -53,7 +61,7 @@ def _perimeter(section: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(closed, axis=0), axis=1)))
 
 
-def main(output_dir: str | Path = "torso_gallery", *, resolution: float = 0.006) -> dict[str, Any]:
+def main(output_dir: str | Path | None = None, *, resolution: float = 0.006) -> dict[str, Any]:
     """Render the gallery into ``output_dir`` and return the numbers shown.
 
     Returns
@@ -63,16 +71,16 @@ def main(output_dir: str | Path = "torso_gallery", *, resolution: float = 0.006)
         protrusion [m], the navel and fundus heights [m], the abdominal load [N] and the
         triangle count; ``postures``: per posture at week 30, the navel position [m], the
         symphysis–fundus distance [m] and the forward offset of the navel from the chest [m];
-        ``files``: the PNG paths.
+        ``files``: the PNG paths; ``figures``: the two figures.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = Path(output_dir)
+    out = Path(output_dir) if output_dir is not None else Path(tempfile.mkdtemp(prefix="supportfem_"))
     out.mkdir(parents=True, exist_ok=True)
-    result: dict[str, Any] = {"weeks": {}, "postures": {}, "files": []}
+    result: dict[str, Any] = {"weeks": {}, "postures": {}, "files": [], "figures": []}
 
     fig = plt.figure(figsize=(3.2 * len(WEEKS), 3.2 * len(VIEWS)))
     torsos: dict[int, PregnantTorso] = {}
@@ -95,8 +103,8 @@ def main(output_dir: str | Path = "torso_gallery", *, resolution: float = 0.006)
     fig.tight_layout()
     path = out / "torso_weeks.png"
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     result["files"].append(str(path))
+    result["figures"].append(fig)
 
     torso = torsos[30]
     rows, cols = torso.grid_shape
@@ -119,13 +127,14 @@ def main(output_dir: str | Path = "torso_gallery", *, resolution: float = 0.006)
     fig.tight_layout()
     path = out / "torso_postures.png"
     fig.savefig(path, dpi=90)
-    plt.close(fig)
     result["files"].append(str(path))
+    result["figures"].append(fig)
     return result
 
 
 if __name__ == "__main__":
-    numbers = main(sys.argv[1] if len(sys.argv) > 1 else "torso_gallery")
+    # a 1 cm torso mesh keeps the rendering to a few seconds; main() defaults to 6 mm
+    numbers = main(sys.argv[1] if len(sys.argv) > 1 else None, resolution=0.01)
     for week, values in numbers["weeks"].items():
         print(
             f"week {week}: navel girth {100 * values['girth_navel']:.1f} cm, fundal height "
