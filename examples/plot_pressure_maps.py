@@ -36,7 +36,8 @@ def plot(out: dict[str, Any]) -> list[Any]:
     from supportfem.plot import pressure_map_body, pressure_map_pattern
 
     res, m = out["result"], out["metrics"]
-    title = (f"{out['scheme']}, {out['posture']}, week 30: peak {m['peak_pressure_kPa']:.2f} kPa, "
+    title = (f"{out['scheme']}, {out['posture']}, week {out['torso'].gestational_week:g}: "
+             f"peak {m['peak_pressure_kPa']:.2f} kPa, "
              f"support {m['support_force_N']:.1f} N")
     return [pressure_map_body(res, body_points=out["body"].vertices, title=title),
             pressure_map_pattern(res, title=title)]
