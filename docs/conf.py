@@ -38,14 +38,14 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "verification_results.md", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py",
+exclude_patterns = ["_build", "verification_results.md", "guide/_*.md", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py",
                     "auto_examples/*.zip", "auto_examples/*.json", "auto_examples/*.md5"]
 templates_path: list[str] = []
 
 # --- MyST: $…$ / $$…$$ maths, anchors for the headings, ``{include}`` of generated pages
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
-suppress_warnings = ["myst.header", "config.cache"]
+suppress_warnings = ["myst.header", "config.cache", "toc.empty_glob"]  # add-on pages may be absent
 
 # --- autodoc + numpydoc
 autodoc_member_order = "bysource"
@@ -132,8 +132,33 @@ html_static_path: list[str] = []
 html_show_sourcelink = False
 
 
+#: pages other parts of the release add (written with their code); linked when present
+ADDON_PAGES = [
+    ("motion", "Motion", "``supportfem.solve_motion``: the belt worn through a posture sequence (walking, "
+     "turning, sit-to-stand, a five-phase day), frame by frame with the friction history carried along; the "
+     "per-frame support force (eq. 12), pressure gradient (eq. 13), frame comfort (eq. 14) and sequence comfort "
+     "(eq. 15); the CLI ``supportfem motion``; gallery: the support over time."),
+    ("optimize", "Optimization", "``supportfem.optimize``: a Latin-hypercube start, a Gaussian process of the "
+     "design score (eq. 8) and an upper-confidence-bound search (eq. 10) within the manufacturing limits "
+     "(eq. 9), in the ``opt`` extra; the CLI ``supportfem optimize``; gallery: the convergence curve."),
+    ("population", "Populations", "designs over a sampled population of bodies."),
+    ("report", "Reports", "reports of a study."),
+]
+
+
+def _write_addon_links() -> None:
+    lines = []
+    for stem, title, text in ADDON_PAGES:
+        if (HERE / f"{stem}.md").exists():
+            lines.append(f"* [**{title}**](../{stem}.md) — {text}")
+        else:
+            lines.append(f"* **{title}** (`docs/{stem}.md`, not part of this build) — {text}")
+    (HERE / "guide" / "_addons.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
 def _generate_api(app: Any) -> None:
     write_pages(HERE / "api" / "generated")
+    _write_addon_links()
 
 
 def setup(app: Any) -> None:
