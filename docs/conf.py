@@ -38,8 +38,11 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "verification_results.md", "guide/_*.md", "Thumbs.db", ".DS_Store", "auto_examples/*.ipynb", "auto_examples/*.py",
-                    "auto_examples/*.zip", "auto_examples/*.json", "auto_examples/*.md5"]
+exclude_patterns = [
+    "_build", "verification_results.md", "guide/_*.md", "Thumbs.db", ".DS_Store",
+    "auto_examples/*.ipynb", "auto_examples/*.py", "auto_examples/*.zip", "auto_examples/*.json",
+    "auto_examples/*.md5",
+]
 templates_path: list[str] = []
 
 # --- MyST: $…$ / $$…$$ maths, anchors for the headings, ``{include}`` of generated pages
@@ -101,7 +104,7 @@ sphinx_gallery_conf = {
     "examples_dirs": str(ROOT / "examples"),
     "gallery_dirs": str(HERE / "auto_examples"),
     "filename_pattern": r"\.py$",          # every script is executed
-    "ignore_pattern": r"(__init__|_[a-z0-9_]+)\.py$",
+    "ignore_pattern": r"[\\/]_[^\\/]*\.py$",   # private helpers (_name.py) are not examples
     "image_scrapers": ("matplotlib", _unmanaged_figures),
     "download_all_examples": False,
     "plot_gallery": os.environ.get("SUPPORTFEM_DOCS_GALLERY", "1") != "0",
