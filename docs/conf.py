@@ -48,7 +48,7 @@ templates_path: list[str] = []
 # --- MyST: $…$ / $$…$$ maths, anchors for the headings, ``{include}`` of generated pages
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
-suppress_warnings = ["myst.header", "config.cache", "toc.empty_glob"]  # add-on pages may be absent
+suppress_warnings = ["myst.header", "config.cache"]
 
 # --- autodoc + numpydoc
 autodoc_member_order = "bysource"
@@ -64,22 +64,29 @@ numpydoc_xref_param_type = False
 QUICK = os.environ.get("SUPPORTFEM_DOCS_QUICK", "1") != "0"
 
 
+_SCRAPED: dict[str, set[int]] = {}
+
+
 def _unmanaged_figures(block: Any, block_vars: dict[str, Any], gallery_conf: dict[str, Any]) -> str:
     """Scrape matplotlib ``Figure`` objects made without pyplot (``supportfem.plot`` returns them).
 
-    They are found in the example's globals (directly, or in a list/dict/tuple value) and
-    saved once each, in the order they appear.
+    They are found in the example's globals (directly, or in a list/dict/tuple value) and saved
+    once each. This scraper runs before sphinx-gallery's matplotlib scraper: a figure pyplot
+    still manages is left to it (and remembered, so that it is not taken again once closed).
     """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from sphinx_gallery.scrapers import figure_rst
 
-    seen = block_vars.setdefault("_supportfem_seen", set())
+    seen = _SCRAPED.setdefault(str(block_vars.get("src_file", "")), set())
     found: list[Figure] = []
 
     def visit(value: Any, depth: int = 0) -> None:
         if isinstance(value, Figure):
-            if id(value) not in seen and getattr(value.canvas, "manager", None) is None:
-                seen.add(id(value))
+            if id(value) in seen:
+                return
+            seen.add(id(value))
+            if getattr(value.canvas, "manager", None) is None:
                 found.append(value)
         elif depth < 2 and isinstance(value, dict):
             for item in value.values():
@@ -92,8 +99,6 @@ def _unmanaged_figures(block: Any, block_vars: dict[str, Any], gallery_conf: dic
         visit(value)
     paths = []
     for fig, path in zip(found, block_vars["image_path_iterator"], strict=False):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-
         FigureCanvasAgg(fig)
         fig.savefig(path, dpi=100)
         paths.append(path)
@@ -105,7 +110,7 @@ sphinx_gallery_conf = {
     "gallery_dirs": str(HERE / "auto_examples"),
     "filename_pattern": r"\.py$",          # every script is executed
     "ignore_pattern": r"[\\/]_[^\\/]*\.py$",   # private helpers (_name.py) are not examples
-    "image_scrapers": ("matplotlib", _unmanaged_figures),
+    "image_scrapers": (_unmanaged_figures, "matplotlib"),
     "download_all_examples": False,
     "plot_gallery": os.environ.get("SUPPORTFEM_DOCS_GALLERY", "1") != "0",
     "remove_config_comments": True,
@@ -157,6 +162,9 @@ def _write_addon_links() -> None:
         else:
             lines.append(f"* **{title}** (`docs/{stem}.md`, not part of this build) — {text}")
     (HERE / "guide" / "_addons.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    present = [f"/{stem}" for stem, _, _ in ADDON_PAGES if (HERE / f"{stem}.md").exists()]
+    toc = ["```{toctree}", ":maxdepth: 1", ":hidden:", ":caption: Add-on pages", "", *present, "```"] if present else []
+    (HERE / "guide" / "_addons_toc.md").write_text("\n".join(toc) + "\n", encoding="utf-8")
 
 
 def _generate_api(app: Any) -> None:

@@ -5,7 +5,8 @@ The four reference schemes side by side (quick setting)
 The four reference schemes — uniform, front-enhanced, three-zone and gradient, all at the same mean
 elastic level — worn on the 30-week torso standing at the quick setting (2.5 cm belt elements,
 1 cm torso mesh). Top: the contact pressure on the flat pattern of each, on one shared colour
-scale; bottom: support force, peak pressure and the comfort index. The zones of a closed loop
+scale, with the design's elastic level as white contours and its zone boundaries dashed; bottom:
+support force, peak pressure and the comfort index. The zones of a closed loop
 are in series and carry the same hoop force, so zoning along the loop moves the pressure about
 but changes the support little (docs/comparison.md).
 """
@@ -33,7 +34,7 @@ def main(*, element_size: float = 0.025, resolution: float = 0.01, posture: str 
         results[name] = res
         metrics[name] = sf.frame_metrics(res, support_mask=support_target_mask(body, res.body_points),
                                          body_load=torso.abdominal_load)
-    return {"results": results, "metrics": metrics, "posture": posture}
+    return {"results": results, "metrics": metrics, "posture": posture, "designs": {k: designs[k] for k in schemes}}
 
 
 def plot(out: dict[str, Any]) -> Any:
@@ -52,9 +53,18 @@ def plot(out: dict[str, Any]) -> Any:
         uv = 100.0 * np.asarray(res.pattern_coords)
         art = ax.tripcolor(uv[:, 0], uv[:, 1], np.asarray(res.triangles), res.pressure_kpa, shading="gouraud",
                            cmap="viridis", vmin=0.0, vmax=vmax)
+        # the elastic level α(u, v) of the design as white contours, its zone boundaries dashed
+        design = out["designs"][name]
+        level = design.elastic_field.evaluate(np.asarray(res.pattern_coords))
+        if np.ptp(level) > 1e-9:
+            ax.tricontour(uv[:, 0], uv[:, 1], np.asarray(res.triangles), level, levels=6, colors="w",
+                          linewidths=0.7)
+        for u in design.pattern.zone_boundaries:
+            ax.axvline(100.0 * u, color="w", ls="--", lw=0.6, alpha=0.6)
         ax.set_aspect("equal")
         ax.set_ylabel("v [cm]")
-        ax.set_title(f"{name} ({res.status}): peak {metrics[name]['peak_pressure_kPa']:.2f} kPa", fontsize=9)
+        ax.set_title(f"{name} ({res.status}): peak {metrics[name]['peak_pressure_kPa']:.2f} kPa, "
+                     f"level α {level.min():.2f}–{level.max():.2f} (white contours)", fontsize=9)
     assert art is not None
     fig.colorbar(art, ax=fig.axes, label="pressure [kPa]", shrink=0.5)
     for col, (key, label) in enumerate((("support_force_N", "support force [N]"),

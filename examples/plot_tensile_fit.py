@@ -18,7 +18,10 @@ import numpy as np
 
 from supportfem.materials import TensileCurve, fit_closed_form
 
-DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
+try:
+    DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
+except NameError:  # executed by sphinx-gallery, which runs the script in examples/ without __file__
+    DATA = Path.cwd().resolve().parent / "tests" / "data"
 
 
 def load_wale() -> TensileCurve:

@@ -24,7 +24,10 @@ import numpy as np
 
 from supportfem.materials import FABRICS, Fabric, OrthotropicCurveLaw, TensileCurve, simulate_strip_test
 
-DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
+try:
+    DATA = Path(__file__).resolve().parents[1] / "tests" / "data"
+except NameError:  # executed by sphinx-gallery, which runs the script in examples/ without __file__
+    DATA = Path.cwd().resolve().parent / "tests" / "data"
 GIRTH = 1.0  # m
 
 
