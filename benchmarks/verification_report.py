@@ -56,8 +56,9 @@ def laplace_circle() -> list[tuple[str, str, str, str, float, bool, str]]:
     errs = [_circle(h) for h in hs]
     rate = float(np.polyfit(np.log(hs), np.log(errs), 1)[0])
     rows = [(f"Laplace, band on a circle, h = {h * 1e3:.0f} mm", "p = T/R", "max over nodes |p/(T/R) − 1|",
-             "< 2e-3" if h == 0.004 else "(rate below)", e, e < 2e-3 if h == 0.004 else True,
-             "test_laplace.py::test_laplace_circle_within_0p2_percent_at_every_node")
+             "< 2e-3" if h == 0.004 else "(enters the rate)", e, e < 2e-3 if h == 0.004 else True,
+             "test_laplace.py::test_laplace_circle_within_0p2_percent_at_every_node" if h == 0.004
+             else "test_laplace.py::test_laplace_circle_converges_at_second_order")
             for h, e in zip(hs, errs, strict=True)]
     rows.append(("Laplace, band on a circle: order of convergence", "O(h²) (chords shorter than arcs by Δθ²/24)",
                  "fitted exponent of the error over h = 16, 8, 4 mm", "1.7 < rate < 2.3", rate, 1.7 < rate < 2.3,
@@ -141,6 +142,7 @@ def strip_round_trip() -> list[tuple[str, str, str, str, float, bool, str]]:
     worst = 0.0
     for eps, force in zip(CURVE.strain[1:], CURVE.force_per_width[1:], strict=True):
         res = sf.solve_wearing(pm, FABRIC, sf.Cylinder(radius=0.01), friction=0.0, initial_positions=far, rtol=1e-12,
+                               load_steps=2,
                                ends=(sf.EndLoad(force * width, (-1, 0, 0)), sf.EndLoad(force * width, (1, 0, 0))))
         worst = max(worst, float(np.max(np.abs((res.element_stretch[:, 0] - 1) / eps - 1))))
     return [("Uniaxial round trip: a free FE strip pulled by N(εᵢ) w", "stretch εᵢ of the tensile curve",
@@ -165,8 +167,9 @@ def measure() -> list[Row]:
     return rows
 
 
-def _tolerance_cell(text: str) -> str:
-    return text.replace("<", "&lt;")
+def _cell(text: str) -> str:
+    """Markdown table cell text: pipes escaped, ``<`` as an entity."""
+    return text.replace("|", "\\|").replace("<", "&lt;")
 
 
 def markdown(rows: list[Row]) -> str:
@@ -179,7 +182,8 @@ def markdown(rows: list[Row]) -> str:
     ]
     for row in rows:
         value = f"{row.measured:.2f}" if "rate" in row.measure or "exponent" in row.measure else f"{row.measured:.2e}"
-        lines.append(f"| {row.benchmark} | {row.exact} | {row.measure} | {_tolerance_cell(row.tolerance)} | {value} "
+        lines.append(f"| {_cell(row.benchmark)} | {_cell(row.exact)} | {_cell(row.measure)} | {_cell(row.tolerance)} "
+                     f"| {value} "
                      f"| {'yes' if row.passed else '**no**'} | `{row.test}` |")
     total = sum(r.seconds for r in rows)
     lines += ["", f"Generated with supportfem {sf.__version__}, Python {platform.python_version()}, numpy "

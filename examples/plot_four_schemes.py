@@ -61,6 +61,7 @@ def plot(out: dict[str, Any]) -> Any:
                           linewidths=0.7)
         for u in design.pattern.zone_boundaries:
             ax.axvline(100.0 * u, color="w", ls="--", lw=0.6, alpha=0.6)
+        ax.set_xlim(float(uv[:, 0].min()), float(uv[:, 0].max()))
         ax.set_aspect("equal")
         ax.set_ylabel("v [cm]")
         ax.set_title(f"{name} ({res.status}): peak {metrics[name]['peak_pressure_kPa']:.2f} kPa, "
