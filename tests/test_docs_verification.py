@@ -29,8 +29,8 @@ def _report() -> ModuleType:
 
 def test_markdown_escapes_the_table_syntax() -> None:
     report = _report()
-    row = report.Row("b", "p = T/R", "max |p/(T/R) − 1|", "< 2e-3", 3.6e-4, True, "test_laplace.py::t", 1.0)
-    line = next(s for s in report.markdown([row]).splitlines() if s.startswith("| b"))
+    row = report.Row("circle", "p = T/R", "max |p/(T/R) − 1|", "< 2e-3", 3.6e-4, True, "test_laplace.py::t", 1.0)
+    line = next(s for s in report.markdown([row]).splitlines() if s.startswith("| circle"))
     cells = re.split(r"(?<!\\)\|", line)[1:-1]
     assert len(cells) == 7
     assert "\\|p/(T/R) − 1\\|" in line and "&lt; 2e-3" in line and "3.60e-04" in line
