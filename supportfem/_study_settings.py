@@ -5,8 +5,9 @@ solve options — into plain JSON data: numbers, strings and lists as they are, 
 supportfem objects as their fields, arrays with more than a few entries as their shape and a
 SHA-256 of their bytes, functions as ``module.qualname``. Two inputs that give different results
 get different descriptions; :func:`study_settings` assembles them into the mapping a
-:class:`~supportfem.journal.Journal` header holds, so a rerun with other settings is refused
-with a list of what differs.
+:class:`~supportfem.journal.Journal` header holds, and :func:`open_study_journal` opens the
+study's journal with it, so a rerun with other settings (or into a header-less task log of an
+earlier supportfem) is refused with a list of what differs.
 
 Attributes of supportfem objects that start with ``_`` and hold other objects are lazily built
 caches (interpolants, lookup tables) and are left out; private numbers and arrays (e.g. an
@@ -17,14 +18,17 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .journal import settings_key
+from .errors import JournalMismatchError
+from .journal import Journal, settings_key
 
-__all__ = ["describe", "digest", "study_settings"]
+__all__ = ["TORSO_FIELDS", "describe", "digest", "open_study_journal", "study_settings"]
 
 _SMALL_ARRAY = 8
 _MANY_BODIES = 4
@@ -151,3 +155,31 @@ def study_settings(
         "solve": describe(solve),
         "solve_options": describe(dict(solve_options)),
     }
+
+
+TORSO_FIELDS: tuple[str, ...] = ("torso_gestational_week", "torso_height", "torso_mass", "torso_resolution")
+
+
+def open_study_journal(path: Path, settings: dict[str, Any], *, fresh: bool) -> Journal:
+    """The study's journal at ``path``; refuses one of other settings or of the old header-less format."""
+    if not fresh and path.exists() and path.stat().st_size > 0:
+        with path.open(encoding="utf-8") as fh:
+            first = fh.readline()
+        try:
+            head = json.loads(first)
+        except json.JSONDecodeError:
+            head = None
+        if isinstance(head, dict) and "supportfem_journal" not in head and "key" in head:
+            raise JournalMismatchError(
+                f"{path} is a task log of an earlier supportfem without a settings header, so it cannot show "
+                "which settings its results belong to. Rerun with resume=False (the command line's --fresh) to "
+                "start it anew, or use another out_dir (--out).", differences=["header"])
+    try:
+        return Journal(path, kind="compare", settings=settings, fresh=fresh)
+    except JournalMismatchError as exc:
+        diffs = sorted(exc.differences, key=lambda d: "digest" in d.split(":")[0])  # readable ones first
+        shown = "; ".join(diffs[:8]) + (f"; and {len(diffs) - 8} more" if len(diffs) > 8 else "")
+        raise JournalMismatchError(
+            f"{path} holds a study run with other settings ({shown}). Its results do not belong to this run: "
+            "rerun with resume=False (the command line's --fresh) to start it anew, or use another out_dir (--out).",
+            differences=diffs) from exc

@@ -29,7 +29,6 @@ Metric conventions of the study (per task):
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor, as_completed
 from dataclasses import dataclass
@@ -47,10 +46,9 @@ from ._executors import (
     run_task,
     support_target_mask,
 )
-from ._study_settings import study_settings
+from ._study_settings import TORSO_FIELDS, open_study_journal, study_settings
 from ._validation import check_choice, check_positive, check_real, fail
 from .design import BeltDesign, reference_schemes
-from .errors import JournalMismatchError
 from .geometry.belt_pattern import BeltPattern, Placement
 from .geometry.bodies import Body
 from .geometry.population import SubjectParameters
@@ -281,11 +279,11 @@ def compare_schemes(
     done: dict[str, dict[str, Any]] = {}
     if out_dir is not None:
         settings = study_settings(
-            bodies={s.label: s.body if s.torso is None else dict(zip(_TORSO_FIELDS, s.torso, strict=True))
+            bodies={s.label: s.body if s.torso is None else dict(zip(TORSO_FIELDS, s.torso, strict=True))
                     for s in subjects},
             designs=designs_used, postures=posture_list, element_size=h, friction=mu, params=params,
             zones=zones, solve=solve, solve_options=extra)
-        journal = _open_journal(Path(out_dir) / _LOG, settings, fresh=not resume)
+        journal = open_study_journal(Path(out_dir) / _LOG, settings, fresh=not resume)
         for rec in journal.records():
             if rec.get("key") in keys and (rec.get("status") != "failed" or not retry_failed):
                 done[rec["key"]] = rec
@@ -376,31 +374,3 @@ class _ReferenceDesigns:
 
     def __call__(self, body: Body) -> dict[str, BeltDesign]:
         return default_designs(body, fabric=self.fabric, prestretch=self.prestretch)
-
-
-_TORSO_FIELDS = ("torso_gestational_week", "torso_height", "torso_mass", "torso_resolution")
-
-
-def _open_journal(path: Path, settings: dict[str, Any], *, fresh: bool) -> Journal:
-    """The study's journal at ``path``; refuses one of other settings or of the old header-less format."""
-    if not fresh and path.exists() and path.stat().st_size > 0:
-        with path.open(encoding="utf-8") as fh:
-            first = fh.readline()
-        try:
-            head = json.loads(first)
-        except json.JSONDecodeError:
-            head = None
-        if isinstance(head, dict) and "supportfem_journal" not in head and "key" in head:
-            raise JournalMismatchError(
-                f"{path} is a task log of an earlier supportfem without a settings header, so it cannot show "
-                "which settings its results belong to. Rerun with resume=False (the command line's --fresh) to "
-                "start it anew, or use another out_dir (--out).", differences=["header"])
-    try:
-        return Journal(path, kind="compare", settings=settings, fresh=fresh)
-    except JournalMismatchError as exc:
-        diffs = sorted(exc.differences, key=lambda d: "digest" in d.split(":")[0])  # readable ones first
-        shown = "; ".join(diffs[:8]) + (f"; and {len(diffs) - 8} more" if len(diffs) > 8 else "")
-        raise JournalMismatchError(
-            f"{path} holds a study run with other settings ({shown}). Its results do not belong to this run: "
-            "rerun with resume=False (the command line's --fresh) to start it anew, or use another out_dir (--out).",
-            differences=diffs) from exc
