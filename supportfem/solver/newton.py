@@ -159,7 +159,8 @@ def _checked(problem: NonlinearProblem, x: FloatArray, *, tangent: bool, first: 
     except NonFiniteError as exc:
         if exc.iteration >= 0:
             raise
-        raise NonFiniteError(f"{exc} ({where})", quantity=exc.quantity, iteration=iteration,
+        message = str(exc).split(" Remedy:")[0]
+        raise NonFiniteError(f"{message.rstrip('.')} ({where}).", quantity=exc.quantity, iteration=iteration,
                              remedy=exc.remedy) from exc
     what = non_finite(*out)
     if what:
