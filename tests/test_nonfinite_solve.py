@@ -56,7 +56,7 @@ def test_nan_in_the_law_stops_the_solve(which: int, quantity: str) -> None:
         sf.solve_wearing(BAND, fabric, sf.Cylinder(radius=0.15), element_size=0.02)
     err = info.value
     assert isinstance(err, sf.ConvergenceError) and err.quantity == quantity and err.iteration == 0
-    assert "Remedy:" in str(err)
+    assert str(err).count("Remedy:") == 1
 
 
 def test_nan_in_the_law_tangent_is_named() -> None:
