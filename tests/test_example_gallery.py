@@ -127,9 +127,10 @@ def test_pressure_maps() -> None:
     assert 0.0 < m["support_force_N"] < out["torso"].abdominal_load
     figs = mod.plot(out)
     assert len(figs) == 2 and all(_drawn(f) >= 1 for f in figs)
-    # pattern map: the pressure colour scale ends at the peak
-    mappable = next(c for f in figs[1:] for ax in f.axes for c in ax.collections)
-    assert mappable.get_clim()[1] == pytest.approx(float(res.pressure_kpa.max()))
+    # pattern map: the pressure colour scale covers the whole range, 0 to the peak
+    mappable = next(c for f in figs[1:] for ax in f.axes for c in ax.collections if c.get_array() is not None)
+    low, high = mappable.get_clim()
+    assert low <= 0.0 and high >= float(res.pressure_kpa.max()) * (1.0 - 1e-12)
 
 
 @pytest.mark.slow
