@@ -14,8 +14,8 @@ scheme × metric** (the "tidy" layout), with the columns of :data:`COLUMNS`:
 ============  ======================================================================
 
 A failed solve is a single row with ``metric = "error"``, ``value = NaN`` and ``status = "failed"``.
-The task log (:func:`append_record`, :func:`read_records`) is a JSON-lines file with one record per
-finished task, appended as tasks finish, from which an interrupted study resumes.
+The task log ``results.jsonl`` is a :class:`~supportfem.journal.Journal` with one record per finished
+task, appended as tasks finish, from which an interrupted study resumes; :func:`read_records` reads it.
 """
 
 from __future__ import annotations
@@ -31,9 +31,9 @@ from typing import Any
 
 from ._validation import fail
 from .errors import InvalidInputError
-from .journal import atomic_write
+from .journal import atomic_write, read_journal_records
 
-__all__ = ["COLUMNS", "SUMMARY_METRICS", "ComparisonTable", "append_record", "read_records", "records_to_rows"]
+__all__ = ["COLUMNS", "SUMMARY_METRICS", "ComparisonTable", "read_records", "records_to_rows"]
 
 COLUMNS: tuple[str, ...] = ("subject", "posture", "scheme", "metric", "value", "status", "error")
 """Columns of the tidy table, in file order."""
@@ -304,45 +304,10 @@ class ComparisonTable:
 
 
 # ---------------------------------------------------------------------------------------------- task log
-def append_record(path: str | Path, record: Mapping[str, Any]) -> None:
-    """Append one task record as a JSON line (NaN/inf written as ``null``) and flush it to disk."""
-    def clean(v: Any) -> Any:
-        if isinstance(v, float) and not math.isfinite(v):
-            return None
-        if isinstance(v, dict):
-            return {k: clean(x) for k, x in v.items()}
-        return v
-
-    line = json.dumps(clean(dict(record)))
-    p = Path(path)
-    lead = ""
-    if p.exists() and p.stat().st_size > 0:
-        with p.open("rb") as raw:
-            raw.seek(-1, 2)
-            lead = "" if raw.read(1) == b"\n" else "\n"  # close a line an interrupted write left open
-    with p.open("a", encoding="utf-8") as fh:
-        fh.write(lead + line + "\n")
-        fh.flush()
-
-
 def read_records(path: str | Path) -> list[dict[str, Any]]:
-    """The task records of a JSON-lines log (a study's ``results.jsonl``); a missing file gives
-    ``[]``, the journal header (:class:`~supportfem.journal.Journal`) and a truncated last line
-    (an interrupted write) are skipped."""
-    p = Path(path)
-    if not p.exists():
-        return []
-    out: list[dict[str, Any]] = []
-    for line in p.read_text(encoding="utf-8").splitlines():
-        if not line.strip():
-            continue
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(rec, dict) and "key" in rec and "supportfem_journal" not in rec:
-            out.append(rec)
-    return out
+    """The task records of a study's ``results.jsonl`` (:class:`~supportfem.journal.Journal`), without
+    checking its settings: a missing file gives ``[]``; the header and a line cut by a kill are skipped."""
+    return [rec for rec in read_journal_records(path) if "key" in rec]
 
 
 def records_to_rows(records: Iterable[Mapping[str, Any]]) -> list[Row]:

@@ -37,7 +37,7 @@ from ._validation import fail
 from ._version import __version__
 from .errors import JournalMismatchError
 
-__all__ = ["Journal", "atomic_write", "settings_key"]
+__all__ = ["Journal", "atomic_write", "read_journal_records", "settings_key"]
 
 _FORMAT = 1
 
@@ -93,6 +93,26 @@ def atomic_write(path: str | Path, mode: Literal["w", "wb"] = "w") -> Iterator[I
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def read_journal_records(path: str | Path) -> list[dict[str, Any]]:
+    """The records of the journal file at ``path`` without checking its settings (for reading a run
+    that is not resumed): a missing file gives ``[]``; the header and a line cut by a kill are skipped."""
+    p = Path(path)
+    if not p.exists():
+        return []
+    out: list[dict[str, Any]] = []
+    with p.open(encoding="utf-8") as fh:
+        for line in fh:
+            if not line.strip():
+                continue
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(rec, dict) and "supportfem_journal" not in rec:
+                out.append(rec)
+    return out
 
 
 class Journal:
@@ -170,19 +190,7 @@ class Journal:
 
     def records(self) -> list[dict[str, Any]]:
         """Every complete record after the header, in order (a line cut by a kill is skipped)."""
-        out: list[dict[str, Any]] = []
-        with self.path.open(encoding="utf-8") as fh:
-            fh.readline()
-            for line in fh:
-                if not line.strip():
-                    continue
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                if isinstance(rec, dict):
-                    out.append(rec)
-        return out
+        return read_journal_records(self.path)
 
     def append(self, record: Mapping[str, Any]) -> None:
         """Append ``record`` as one line, flushed and fsync-ed before returning."""

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from supportfem import InvalidInputError
-from supportfem.io import COLUMNS, ComparisonTable, append_record, read_records, records_to_rows
+from supportfem import InvalidInputError, Journal
+from supportfem.io import COLUMNS, ComparisonTable, read_records, records_to_rows
 
 RECORDS = [
     {"key": "a|standing|uniform", "subject": "a", "posture": "standing", "scheme": "uniform", "status": "converged",
@@ -84,10 +84,11 @@ def test_bad_files(tmp_path: Path, table: ComparisonTable) -> None:
 def test_task_log_appends_and_survives_a_torn_line(tmp_path: Path) -> None:
     log = tmp_path / "log.jsonl"
     assert read_records(log) == []
-    append_record(log, RECORDS[0])
+    journal = Journal(log, kind="compare", settings={})
+    journal.append(RECORDS[0])
     with log.open("a") as fh:
         fh.write(json.dumps(RECORDS[1])[:20])  # a write cut short by an interruption
-    append_record(log, {**RECORDS[2], "metrics": {"x": float("nan")}})
+    journal.append({**RECORDS[2], "metrics": {"x": float("nan")}})
     recs = read_records(log)
     assert [r["key"] for r in recs] == [RECORDS[0]["key"], RECORDS[2]["key"]]
     assert recs[1]["metrics"]["x"] is None
