@@ -228,3 +228,54 @@ def test_csv_column_index_beyond_the_file(tmp_path) -> None:  # type: ignore[no-
         sf.TensileCurve.from_csv(path, force_column="force", strain_column=2, specimen_width=0.05, branch="loading")
     curve = sf.TensileCurve.from_csv(path, force_column=1, strain_column=0, specimen_width=0.05, branch="loading")
     assert curve.force_per_width[-1] == pytest.approx(6.0 / 0.05)
+
+
+# ---------------------------------------------------------------------------- found by the fuzz tests
+SOFT = sf.TensileCurve(strain=[0.0, 0.2, 0.4, 0.6], force_per_width=[0.0, 20.0, 50.0, 100.0])
+
+
+@pytest.mark.parametrize(
+    ("factory", "name"),
+    [
+        (lambda: sf.Fabric.orthotropic(CURVE, SOFT, wrinkle_smoothing=1.5e-230), "wrinkle_smoothing"),
+        (lambda: sf.TensileCurve([0.0, 2.6e-216, 0.5], [0.0, 1.0, 1.0]), "strain"),
+        (lambda: sf.TensileCurve([0.0, 0.1, 0.2], [0.0, 1e307, 1.7e308]), "force_per_width"),
+        (lambda: sf.TriangulatedBody.cylinder(1.0, 1e300, 5, 2, False), "vertices"),
+        (lambda: sf.EllipticCylinder(a=0.1, b=1e-300), "b"),
+        (lambda: sf.Cone(radius_bottom=0.1, radius_top=1e10, height=1e-300), "radius_top"),
+        (lambda: sf.ElasticField.zones([0.1, 0.2], [1.0, 1.0, 1.3e154], length=0.85), "levels"),
+        (lambda: sf.ManufacturingLimits().check_levels(np.array([]), "levels"), "levels"),
+        (lambda: sf.ManufacturingLimits().check_levels(np.array([1.0, np.nan]), "levels"), "levels"),
+        (lambda: sf.solve_wearing(sf.Band(length=0.8, width=0.05), FABRIC, sf.Cylinder(radius=0.15),
+                                  element_size=0.04, continuation=0.0), "continuation"),
+        (lambda: sf.solve_wearing(sf.Band(length=0.8, width=0.05), FABRIC, sf.Cylinder(radius=0.15),
+                                  element_size=0.04, elastic_field="stiff"), "elastic_field"),
+        (lambda: sf.solve_wearing(sf.Band(length=0.8, width=0.05), FABRIC, sf.Cylinder(radius=0.15),
+                                  element_size=0.04, contact=3.0), "contact"),
+        (lambda: sf.solve_wearing(sf.Band(length=0.8, width=0.05), FABRIC, sf.Cylinder(radius=0.15),
+                                  element_size=0.04, intermediate_rtol=None), "intermediate_rtol"),
+    ],
+)
+def test_fuzz_found_inputs_are_refused(factory, name: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(sf.InvalidInputError, match=f"'{name}'"):
+        factory()
+
+
+def test_fuzz_found_queries_are_finite(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    axis = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.3]])
+    for body in (sf.EllipticCylinder(a=0.1, b=0.1), sf.Cone(radius_bottom=1.0, radius_top=1.0, height=1.0)):
+        q = body.query(axis)
+        assert np.all(np.isfinite(q.gap)) and np.all(np.isfinite(q.hessian))
+        np.testing.assert_allclose(np.linalg.norm(q.normal, axis=1), 1.0)
+    # a damaged binary PLY whose vertex became ~1e300
+    body = sf.TriangulatedBody.ellipsoid(0.15, 0.12, 0.30, 2)
+    import meshio
+
+    meshio.write_points_cells(tmp_path / "b.ply", body.vertices, [("triangle", body.triangles.astype(np.int32))],
+                              binary=True)
+    data = bytearray((tmp_path / "b.ply").read_bytes())
+    start = data.index(b"end_header\n") + len(b"end_header\n")
+    data[start: start + 8] = np.array([1e300]).tobytes()
+    (tmp_path / "bad.ply").write_bytes(bytes(data))
+    with pytest.raises(sf.MeshReadError, match="corrupt"):
+        sf.read_body(tmp_path / "bad.ply", check=False)

@@ -41,7 +41,7 @@ ARGS: dict[str, Any] = {
     "linear_solver": st.sampled_from(["superlu", "pyamg", "magic"]),
     "rtol": st.one_of(st.sampled_from([1e-10, 1e-8, 1e-6]), st.just(0.0), st.just(0.5)),
     "accept_rtol": st.one_of(st.sampled_from([1e-6, 1e-4]), st.just(1e-12)),
-    "intermediate_rtol": st.one_of(st.sampled_from([1e-5, 1e-3])),
+    "intermediate_rtol": st.one_of(st.sampled_from([1e-5, 1e-3]), st.just(0.0)),
     "max_iterations": st.one_of(st.integers(1, 40), st.just(0)),
     "coulomb_rtol": st.one_of(st.sampled_from([1e-6, 1e-4]), st.just(0.0)),
     "trust_radius": st.one_of(st.none(), st.floats(1e-3, 0.1), st.just(float("inf")), st.just(0.0)),

@@ -266,6 +266,8 @@ def solve_wearing(
     rtol = check_real(rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
     accept_rtol = check_real(accept_rtol, "accept_rtol", low=rtol, high=1e-2)
     coulomb_rtol = check_real(coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
+    intermediate_rtol = check_real(intermediate_rtol, "intermediate_rtol", low=0.0, high=1e-2, low_inclusive=False)
+    slide_fraction = check_real(slide_fraction, "slide_fraction", low=0.0, high=1.0)
     if trust_radius is None:
         trust = 0.25 * h
     elif isinstance(trust_radius, (int, float, np.floating)) and trust_radius == float("inf"):
