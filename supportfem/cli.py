@@ -77,6 +77,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="comma-separated postures (default standing,walking,turning,sitting)")
     c.add_argument("--fresh", action="store_true", help="recompute everything instead of resuming from --out")
     c.add_argument("--no-plots", action="store_true", help="skip the pressure maps")
+    c.add_argument("--shared-scale", action="store_true",
+                   help="one pressure colour scale (0 to the overall peak) for all maps instead of one per map")
     _body_options(c)
     w = sub.add_parser("wear", help="wear one design in one posture and print its pressure range",
                        description="Solve one reference scheme on the torso in one posture; print the pressure range "
@@ -137,7 +139,7 @@ def _posture_table(table: Any) -> str:
     return "\n".join(lines)
 
 
-def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any) -> int:
+def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any, args: argparse.Namespace) -> int:
     from .plot import save_pressure_maps
     from .solver.result import WearingResult
 
@@ -145,16 +147,20 @@ def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any) -> int:
     if not states:
         return 0
     results = [(r, WearingResult.load(f)) for r, f in states]
-    vmax = max((float(res.pressure_kpa.max()) for _, res in results), default=1.0) or 1.0
+    vmax = None
+    if args.shared_scale:
+        vmax = max((float(res.pressure_kpa.max()) for _, res in results), default=1.0) or 1.0
     maps = table_dir / "maps"
     maps.mkdir(exist_ok=True)
     bodies: dict[str, Any] = {}
     n = 0
     for rec, res in results:
         if rec["posture"] not in bodies:
-            bodies[rec["posture"]] = torso.posed(rec["posture"]).vertices
-        save_pressure_maps(res, maps / Path(rec["files"][0]).stem, body_points=bodies[rec["posture"]],
-                           title=f"{rec['scheme']}, {rec['posture']}", vmax_kpa=vmax)
+            bodies[rec["posture"]] = torso.posed(rec["posture"])
+        title = (f"{rec['scheme']} / {rec['posture']} — torso week {args.week:g}, {args.height:g} m, {args.mass:g} kg; "
+                 f"{args.fabric}, pre-stretch {args.prestretch:g}")
+        save_pressure_maps(res, maps / Path(rec["files"][0]).stem, body=bodies[rec["posture"]], title=title,
+                           vmax_kpa=vmax)
         n += 2
     return n
 
@@ -196,7 +202,7 @@ def _compare(args: argparse.Namespace) -> int:
     n_maps = 0
     if not args.no_plots:
         try:
-            n_maps = _plots(out, read_records(out / "results.jsonl"), torso)
+            n_maps = _plots(out, read_records(out / "results.jsonl"), torso, args)
         except MissingDependencyError as exc:
             print(f"note: no pressure maps: {exc}", file=sys.stderr)
     print(f"supportfem compare: {torso!r}; element size {s['element_size']:g} m; fabric {args.fabric}; "

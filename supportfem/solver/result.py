@@ -59,6 +59,9 @@ class WearingResult:
         (m, 2) principal Cauchy tensions per current width (major, minor) [N/m].
     element_zones
         (m,) zone id of each triangle; ``zone_names[id]`` names it.
+    element_level
+        (m,) elastic level α of each triangle (dimensionless, 1 = the base fabric; the level the
+        membrane energy was scaled by), or ``None`` for results saved before it was recorded.
     external_force
         (n, 3) applied nodal forces (end loads) [N], or ``None``.
     friction_anchors
@@ -92,6 +95,7 @@ class WearingResult:
     external_force: FloatArray | None = None
     friction_anchors: FloatArray | None = None
     donned_positions: FloatArray | None = None
+    element_level: FloatArray | None = None
     zone_names: tuple[str, ...] = ("band",)
     residual_history: list[float] = field(default_factory=list)
     load_steps: int = 0
@@ -194,5 +198,7 @@ class WearingResult:
                 "state": [self.element_state],
                 "tension_major_N_per_m": [self.element_tension[:, 0]],
                 "zone": [self.element_zones],
+                "elastic_level": [np.ones(len(self.triangles)) if self.element_level is None
+                                  else self.element_level],
             },
         )

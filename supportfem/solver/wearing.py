@@ -567,6 +567,7 @@ def solve_wearing(
         external_force=problem.f_ext.reshape(-1, 3).copy(),
         friction_anchors=None if nodal.anchor is None else nodal.anchor.copy(),
         donned_positions=reference.copy(),
+        element_level=kernel.level.copy(),
         zone_names=tuple(pattern.zone_names),
         residual_history=history,
         load_steps=step_index,
