@@ -1,4 +1,4 @@
-"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``supportfem wear``, ``--version``.
+"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``wear``, ``report``, ``explore``, ``--version``.
 
 Exit codes: 0 success, 2 bad input (with a message naming the option), 1 failed solves or an
 unexpected error. Progress goes to stderr, tables to stdout.
@@ -87,6 +87,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--posture", default="standing", help=f"one of {', '.join(_POSTURES)} (default standing)")
     w.add_argument("--save", default=None, metavar="FILE", help="write the solved state to FILE (.npz or .vtu)")
     _body_options(w)
+    from .report._cli import register as _register_display
+
+    _register_display(sub)
     return top
 
 
@@ -272,6 +275,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
+        if getattr(args, "run", None) is not None:
+            return int(args.run(args))
         return _compare(args) if args.command == "compare" else _wear(args)
     except (_BadInput, InvalidInputError) as exc:
         print(f"supportfem {args.command}: error: {exc}", file=sys.stderr)
