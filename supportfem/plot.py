@@ -122,7 +122,6 @@ def pressure_map_pattern(
     tri = np.asarray(res.triangles)
     art = axes[0].tripcolor(xs, ys, local, res.pressure_kpa[tri].ravel(), shading="gouraud", cmap="viridis",
                             vmin=0.0, vmax=_limits(res, vmax_kpa))
-    fig.colorbar(art, ax=axes[0], label="contact pressure [kPa]", shrink=0.95, pad=0.01)
     axes[0].set_title("contact pressure", fontsize=10, loc="left")
     if level:
         alpha = np.ones(len(tri)) if res.element_level is None else np.asarray(res.element_level)
@@ -131,6 +130,8 @@ def pressure_map_pattern(
         lev = axes[1].tripcolor(xs, ys, local, facecolors=alpha, cmap="cividis", vmin=lo - pad, vmax=hi + pad)
         fig.colorbar(lev, ax=axes[1], label="elastic level α (1 = base fabric)", shrink=0.95, pad=0.01)
         axes[1].set_title(f"elastic level α: {lo:.2f} … {hi:.2f}", fontsize=10, loc="left")
+    # the pressure colour bar is the figure's last axes (fig.axes[-1])
+    fig.colorbar(art, ax=axes[0], label="pressure [kPa]", shrink=0.95, pad=0.01)
     outline, inner = zone_boundary_segments(res.pattern_coords, res.triangles, res.element_zones)
     for ax in axes:
         for seg in 100.0 * outline:
@@ -261,7 +262,7 @@ def pressure_map_body(
         ax.set_title(f"{name} view", fontsize=9)
         axes.append(ax)
     mappable = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.colorbar(mappable, ax=axes, label="contact pressure [kPa]", shrink=0.75, pad=0.02)
+    fig.colorbar(mappable, ax=axes, label="pressure [kPa]", shrink=0.75, pad=0.02)
     fig.suptitle(peak_title(res, title or "belt on the body"), fontsize=10)
     return fig
 

@@ -49,7 +49,7 @@ def unwrapped_triangles(pattern_coords: ArrayLike, triangles: ArrayLike) -> tupl
     uv = np.asarray(pattern_coords, dtype=float)
     tri = np.asarray(triangles, dtype=np.int64)
     u = uv[tri, 0].copy()
-    cols = np.unique(np.round(uv[:, 0], 9))
+    cols = np.unique(np.round(uv[:, 0], 11))
     positive = cols[cols > cols[0]]
     loop = float(cols[-1] + (positive[0] - cols[0])) if positive.size else 0.0
     wrap = (u.max(axis=1) - u.min(axis=1)) > 0.5 * loop
