@@ -143,8 +143,10 @@ def _posture_table(table: Any) -> str:
 
 
 def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any, args: argparse.Namespace) -> int:
+    from .materials.library import FABRICS
     from .plot import save_pressure_maps
     from .solver.result import WearingResult
+    from .trajectories import tension_trajectories
 
     states = [(r, f) for r in records for f in r.get("files", []) if f.endswith(".npz") and Path(f).exists()]
     if not states:
@@ -162,8 +164,9 @@ def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any, args: arg
             bodies[rec["posture"]] = torso.posed(rec["posture"])
         title = (f"{rec['scheme']} / {rec['posture']} — torso week {args.week:g}, {args.height:g} m, {args.mass:g} kg; "
                  f"{args.fabric}, pre-stretch {args.prestretch:g}")
+        lines = tension_trajectories(res, FABRICS[args.fabric], n_lines=3)
         save_pressure_maps(res, maps / Path(rec["files"][0]).stem, body=bodies[rec["posture"]], title=title,
-                           vmax_kpa=vmax)
+                           vmax_kpa=vmax, trajectories=lines)
         n += 2
     return n
 

@@ -84,8 +84,25 @@ def _zone_labels(ax: Any, tri_uv: Any, res: WearingResult, loop: float) -> None:
                         ha="center", va="bottom", fontsize=7, color="0.15")
 
 
+def _draw_trajectories(ax: Any, trajectories: Any, loop_cm: float) -> None:
+    from matplotlib.collections import LineCollection
+
+    tmax = max((float(np.max(t.tension)) for t in trajectories), default=1.0) or 1.0
+    for t in trajectories:
+        uv = 100.0 * np.asarray(t.uv)
+        if loop_cm > 0:
+            uv[:, 0] = uv[:, 0] % loop_cm if uv[:, 0].min() < 0 or uv[:, 0].max() > loop_cm else uv[:, 0]
+        seg = np.stack([uv[:-1], uv[1:]], axis=1)
+        keep = np.abs(seg[:, 1, 0] - seg[:, 0, 0]) < 0.5 * loop_cm if loop_cm > 0 else np.ones(len(seg), bool)
+        widths = 0.4 + 2.6 * np.asarray(t.tension)[1:][keep] / tmax
+        ax.add_collection(LineCollection(seg[keep], colors="white", linewidths=widths, alpha=0.9))
+    ax.set_title(f"contact pressure; white lines: major-tension trajectories (width ∝ tension, max {tmax:.0f} N/m)",
+                 fontsize=10, loc="left")
+
+
 def pressure_map_pattern(
     result: WearingResult, *, title: str = "", vmax_kpa: float | None = None, level: bool = True,
+    trajectories: Any = (),
 ) -> Any:
     """Figure of the flat pattern ``(u, v)``: contact pressure [kPa] and (optionally) elastic level α.
 
@@ -102,6 +119,10 @@ def pressure_map_pattern(
         share a scale between figures.
     level
         Add a second panel with the elastic level α of each element.
+    trajectories
+        :class:`~supportfem.trajectories.TensionTrajectory` lines (e.g. from
+        :func:`~supportfem.trajectories.tension_trajectories`) drawn on the pressure panel, white,
+        their width growing with the major tension.
 
     Returns
     -------
@@ -139,6 +160,8 @@ def pressure_map_pattern(
         for seg in 100.0 * inner:
             ax.plot(seg[:, 0], seg[:, 1], color="k", lw=1.3)
         _zone_labels(ax, tri_uv, res, loop_cm)
+        if ax is axes[0] and len(trajectories):
+            _draw_trajectories(ax, trajectories, loop_cm)
         ax.set_aspect("equal")
         ax.set_ylabel("v across the belt [cm]")
         top = float(ys.max()) + 3.0
@@ -269,15 +292,18 @@ def pressure_map_body(
 
 def save_pressure_maps(
     result: WearingResult, stem: str | Path, *, body: Any = None, body_points: Any = None, title: str = "",
-    vmax_kpa: float | None = None, dpi: int = 110,
+    vmax_kpa: float | None = None, dpi: int = 110, trajectories: Any = (),
 ) -> list[Path]:
-    """Write ``<stem>_pattern.png`` and ``<stem>_body.png`` (atomically); returns the two paths."""
+    """Write ``<stem>_pattern.png`` and ``<stem>_body.png`` (atomically); returns the two paths.
+
+    ``trajectories`` are drawn on the pattern map (see :func:`pressure_map_pattern`).
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     base = Path(stem)
     out = []
     for suffix, fig in (
-        ("_pattern.png", pressure_map_pattern(result, title=title, vmax_kpa=vmax_kpa)),
+        ("_pattern.png", pressure_map_pattern(result, title=title, vmax_kpa=vmax_kpa, trajectories=trajectories)),
         ("_body.png", pressure_map_body(result, body=body, body_points=body_points, title=title, vmax_kpa=vmax_kpa)),
     ):
         FigureCanvasAgg(fig)

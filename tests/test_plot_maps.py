@@ -110,3 +110,17 @@ def test_save_writes_pngs(worn: sf.WearingResult, tmp_path: Path) -> None:
     for p in paths:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_pattern_map_draws_trajectories(worn: sf.WearingResult) -> None:
+    from matplotlib.collections import LineCollection
+
+    from supportfem.trajectories import tension_trajectories
+
+    lines = tension_trajectories(worn, sf.FABRICS["power_net"], n_lines=2)
+    fig = pressure_map_pattern(worn, trajectories=lines)
+    ax = fig.axes[0]
+    drawn = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(drawn) == 2
+    tmax = max(float(t.tension.max()) for t in lines)
+    assert "trajectories" in ax.get_title(loc="left") and f"max {tmax:.0f} N/m" in ax.get_title(loc="left")

@@ -251,8 +251,8 @@ def pattern_figure(
 ) -> Any:
     """The flat patterns of several results: pressure (one shared scale) and elastic level α, one row each.
 
-    Zone boundaries are black lines, the trajectories (if given) white lines whose hover gives
-    the major tension [N/m].
+    Zone boundaries are black lines, the trajectories (if given) white lines with dots coloured by
+    the major tension (white → red, 0 to the largest tension; hover gives it in N/m).
     """
     if not results:
         raise fail("results", "at least one labelled WearingResult", results)
@@ -264,6 +264,7 @@ def pattern_figure(
     alo, ahi = min(float(a.min()) for a in levels), max(float(a.max()) for a in levels)
     if ahi - alo < 1e-9:
         alo, ahi = alo - 0.05, ahi + 0.05
+    tmax = max((float(t.tension.max()) for ls in (trajectories or {}).values() for t in ls), default=1.0)
     titles = []
     for k in labels:
         titles += [f"{k}: contact pressure (peak {float(results[k].pressure_kpa.max()):.2f} kPa)",
@@ -289,8 +290,11 @@ def pattern_figure(
                                          hoverinfo="skip", showlegend=False), row=n + 1, col=col)
         for tr in (trajectories or {}).get(label, ()):
             uv = 100.0 * tr.uv
-            fig.add_trace(go.Scatter(x=_f32(uv[:, 0]), y=_f32(uv[:, 1]), mode="lines", customdata=_f32(tr.tension),
-                                     line={"color": "white", "width": 1.5}, showlegend=False,
+            fig.add_trace(go.Scatter(x=_f32(uv[:, 0]), y=_f32(uv[:, 1]), mode="lines+markers",
+                                     customdata=_f32(tr.tension), line={"color": "white", "width": 1.5},
+                                     marker={"size": 4, "color": _f32(tr.tension), "colorscale": "Reds",
+                                             "cmin": 0.0, "cmax": tmax},
+                                     showlegend=False,
                                      hovertemplate="major tension %{customdata:.0f} N/m<extra>trajectory</extra>"),
                           row=n + 1, col=1)
         for col in (1, 2):
