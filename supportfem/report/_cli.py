@@ -55,6 +55,7 @@ def register(sub: Any) -> None:
         description="Serve a local design explorer (Dash) on 127.0.0.1: choose fabric, scheme, pre-stretch, dip "
                     "angle, widths, placement and posture, solve, and compare with the previous design. Results "
                     "are cached by their settings. Needs: pip install supportfem[report].")
-    e.add_argument("--quick", action="store_true", help="coarse meshes (2.5 cm belt, 1 cm torso): solves in seconds")
+    e.add_argument("--quick", action="store_true",
+                   help="coarse meshes (2.5 cm belt, 1 cm torso): a solve takes about 10-30 s")
     e.add_argument("--port", type=int, default=8050, help="port on 127.0.0.1 (default 8050)")
     e.set_defaults(run=_explore)
