@@ -1,6 +1,7 @@
 """The report and the explorer in a real browser: headless Chromium (Debian's package) driven by Playwright.
 
-Skipped with the reason when Chromium or Playwright is missing; ``.ci/run`` installs both. Marked slow: the
+Skipped with the reason when Chromium or Playwright is missing, unless ``SUPPORTFEM_REQUIRE_BROWSER=1`` (set by
+``.ci/run``, which installs both): then a missing browser fails the run instead. Marked slow: the
 report test runs a ``compare --quick`` study (one posture), the explorer test two quick solves.
 """
 
@@ -20,6 +21,11 @@ import pytest
 CHROMIUM = os.environ.get("SUPPORTFEM_CHROMIUM", "/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+if os.environ.get("SUPPORTFEM_REQUIRE_BROWSER") == "1":
+    if not Path(CHROMIUM).exists():
+        raise RuntimeError(f"SUPPORTFEM_REQUIRE_BROWSER=1 but there is no Chromium at {CHROMIUM}")
+    import playwright.sync_api  # noqa: F401  (an ImportError here fails the run)
 
 pytestmark = [
     pytest.mark.slow,
