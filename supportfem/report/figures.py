@@ -108,7 +108,7 @@ def _scene_layout() -> dict[str, Any]:
     return {
         "xaxis": {"title": {"text": "x, lateral [cm]"}}, "yaxis": {"title": {"text": "y, front + [cm]"}},
         "zaxis": {"title": {"text": "z, height [cm]"}}, "aspectmode": "data",
-        "camera": {"eye": {"x": 0.95, "y": 1.6, "z": 0.35}},
+        "camera": {"eye": {"x": 1.15, "y": 1.9, "z": 0.45}},
     }
 
 
