@@ -1,4 +1,4 @@
-"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``supportfem wear``, ``--version``.
+"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``wear``, ``report``, ``explore``, ``--version``.
 
 Exit codes: 0 success, 2 bad input (with a message naming the option), 1 failed solves or an
 unexpected error. Progress goes to stderr, tables to stdout.
@@ -88,6 +88,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the solves on a dask.distributed cluster (e.g. tcp://10.0.0.5:8786; needs the "
                         "'distributed' extra); the resume journal stays on this machine")
+    c.add_argument("--shared-scale", action="store_true",
+                   help="one pressure colour scale (0 to the overall peak) for all maps instead of one per map")
     _body_options(c)
     w = sub.add_parser("wear", help="wear one design in one posture and print its pressure range",
                        description="Solve one reference scheme on the torso in one posture; print the pressure range "
@@ -98,6 +100,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true",
                    help="no progress bar of the load steps on stderr (default: shown when stderr is a terminal)")
     _body_options(w)
+    from .report._cli import register as _register_display
+
+    _register_display(sub)
     return top
 
 
@@ -155,24 +160,31 @@ def _posture_table(table: Any) -> str:
     return "\n".join(lines)
 
 
-def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any) -> int:
+def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any, args: argparse.Namespace) -> int:
+    from .materials.library import FABRICS
     from .plot import save_pressure_maps
     from .solver.result import WearingResult
+    from .trajectories import tension_trajectories
 
     states = [(r, f) for r in records for f in r.get("files", []) if f.endswith(".npz") and Path(f).exists()]
     if not states:
         return 0
     results = [(r, WearingResult.load(f)) for r, f in states]
-    vmax = max((float(res.pressure_kpa.max()) for _, res in results), default=1.0) or 1.0
+    vmax = None
+    if args.shared_scale:
+        vmax = max((float(res.pressure_kpa.max()) for _, res in results), default=1.0) or 1.0
     maps = table_dir / "maps"
     maps.mkdir(exist_ok=True)
     bodies: dict[str, Any] = {}
     n = 0
     for rec, res in results:
         if rec["posture"] not in bodies:
-            bodies[rec["posture"]] = torso.posed(rec["posture"]).vertices
-        save_pressure_maps(res, maps / Path(rec["files"][0]).stem, body_points=bodies[rec["posture"]],
-                           title=f"{rec['scheme']}, {rec['posture']}", vmax_kpa=vmax)
+            bodies[rec["posture"]] = torso.posed(rec["posture"])
+        title = (f"{rec['scheme']} / {rec['posture']} — torso week {args.week:g}, {args.height:g} m, {args.mass:g} kg; "
+                 f"{args.fabric}, pre-stretch {args.prestretch:g}")
+        lines = tension_trajectories(res, FABRICS[args.fabric], n_lines=3)
+        save_pressure_maps(res, maps / Path(rec["files"][0]).stem, body=bodies[rec["posture"]], title=title,
+                           vmax_kpa=vmax, trajectories=lines)
         n += 2
     return n
 
@@ -245,7 +257,7 @@ def _compare(args: argparse.Namespace) -> int:
             write_vtu(meshio.Mesh(body.vertices, [("triangle", body.triangles)]), out / f"body_{p}.vtu")
         if not args.no_plots:
             try:
-                n_maps = _plots(out, read_records(out / "results.jsonl"), torso)
+                n_maps = _plots(out, read_records(out / "results.jsonl"), torso, args)
             except MissingDependencyError as exc:
                 print(f"note: no pressure maps: {exc}", file=sys.stderr)
     if population:
@@ -330,6 +342,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
+        if getattr(args, "run", None) is not None:
+            return int(args.run(args))
         return _compare(args) if args.command == "compare" else _wear(args)
     except (_BadInput, InvalidInputError) as exc:
         print(f"supportfem {args.command}: error: {exc}", file=sys.stderr)
