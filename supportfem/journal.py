@@ -72,11 +72,30 @@ def _differences(old: Mapping[str, Any], new: Mapping[str, Any], prefix: str = "
     return out
 
 
+def _umask() -> int:
+    """The process's umask, read without changing it (Linux: /proc/self/status), else the usual 0o022."""
+    with contextlib.suppress(OSError, ValueError):
+        for line in Path("/proc/self/status").read_text(encoding="ascii").splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    return 0o022
+
+
+def _file_mode(target: Path) -> int:
+    """Permission bits for a file written to ``target``: those of the file it replaces, else 0o666 & ~umask."""
+    try:
+        return target.stat().st_mode & 0o7777
+    except FileNotFoundError:
+        return 0o666 & ~_umask()
+
+
 @contextlib.contextmanager
 def atomic_write(path: str | Path, mode: Literal["w", "wb"] = "w") -> Iterator[IO[Any]]:
     """Open a temporary file beside ``path`` for writing; on success it replaces ``path`` atomically.
 
-    On an exception the temporary file is removed and ``path`` is left as it was.
+    The new file gets the permissions of the file it replaces, or those of a newly created file
+    (``0o666`` less the process's umask). On an exception the temporary file is removed and ``path``
+    is left as it was.
     """
     if mode not in ("w", "wb"):
         raise fail("mode", "'w' or 'wb'", mode)
@@ -88,6 +107,7 @@ def atomic_write(path: str | Path, mode: Literal["w", "wb"] = "w") -> Iterator[I
             yield fh
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, _file_mode(target))
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

@@ -67,3 +67,16 @@ def test_atomic_write_leaves_the_old_file_on_failure(tmp_path: Path) -> None:
         raise RuntimeError("killed")
     assert path.read_text(encoding="utf-8") == "a,b\n1,2\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["table.csv"]
+
+
+def test_atomic_write_gives_the_permissions_of_a_normally_created_file(tmp_path: Path) -> None:
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x", encoding="utf-8")
+    path = tmp_path / "atomic.txt"
+    with atomic_write(path) as fh:
+        fh.write("x")
+    assert path.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+    path.chmod(0o640)
+    with atomic_write(path) as fh:
+        fh.write("y")
+    assert path.stat().st_mode & 0o777 == 0o640
