@@ -1,0 +1,442 @@
+"""A worn belt carried from frame to frame of a moving body, with its friction history.
+
+:class:`MotionState` is the solver state of a belt worn on a :class:`TriangulatedBody` whose
+vertices move through a sequence while its triangles stay the same (a posture sequence): the
+membrane kernel, the frictional contact and the belt positions. It is built once from a donned
+state (:meth:`MotionState.don` calls :func:`~supportfem.solver.wearing.solve_wearing`) and
+:meth:`MotionState.advance` solves every later frame quasi-statically (no inertia) from the
+previous one:
+
+* **friction anchors in body-material coordinates.** The stick anchor ``ξ_i`` of every node is
+  kept as the face of the body triangulation it lies over and its coordinates ``(s, t, w)`` in
+  that face's frame, ``ξ = a + s (b − a) + t (c − a) + w n`` (:func:`material_coordinates`); at
+  the next frame it is the same combination of the moved face (:func:`material_points`). A trunk
+  that twists therefore drags a sticking belt along, and a belt that creeps shows it as slip
+  relative to the skin. The stick state is never reset between frames.
+* **predictor**: with friction the belt nodes are carried by the body the same way (a sticking
+  belt needs no iteration); without friction they start where they were.
+* **one frictional load step** per frame: :func:`~.steps.coulomb_fixed_point` (frozen-limit
+  energy minimisations until Coulomb's law holds to ``coulomb_rtol``). A frame that fails is
+  retried with the body motion halved (the vertices interpolated linearly between the two
+  frames), up to ``max_bisections`` times.
+* **commit**: a node whose trial ratio ``r = k_t A |s| / (μ A p)`` (the stick spring's force over
+  the Coulomb limit) rose above ``max(1, r_prev)`` in the frame slips: its anchor is moved along
+  ``s`` so that the ratio is back at that bound, and the distance moved is its slip in the frame.
+  Every other anchor stays. A state re-solved without motion is thus unchanged (a rigid motion
+  carries the belt with zero slip), while a node dragged beyond the Coulomb limit slips by what
+  exceeds it.
+
+The donned state's anchors are first made consistent with its own friction forces: the commit
+of :func:`solve_wearing` places a slipping node's anchor where the *sharp* return mapping would
+(ratio ``φ(r)``), so re-solving that state with the smoothed law would move it; here the anchor is
+put back at ratio ``r = φ⁻¹(|f|/L)``, which reproduces its friction force ``f`` exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import check_int, check_positive, check_real, fail
+from ..errors import ConvergenceError
+from ..geometry.pattern import Band, PatternMesh
+from ..geometry.trimesh import TriangulatedBody
+from ..materials.contact_law import NormalContactLaw, PenaltyContact
+from ..materials.fabric import Fabric
+from .contact import ContactEvaluation, NodalContact
+from .kernel import MembraneKernel
+from .linsolve import get_linear_solver
+from .newton import NewtonOptions
+from .result import WearingResult
+from .steps import WearingProblem, coulomb_fixed_point
+from .wearing import ElasticFieldLike, PatternLike, solve_wearing
+
+__all__ = ["MotionOptions", "MotionState", "material_coordinates", "material_points"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def _face_frames(body: TriangulatedBody, face: IntArray) -> tuple[FloatArray, FloatArray]:
+    """Origin (n, 3) and frame (n, 3, 3) — columns ``b − a``, ``c − a``, unit normal — of faces."""
+    tri = body.triangles[face]
+    v = body.vertices
+    a, b, c = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
+    e1, e2 = b - a, c - a
+    nrm = np.cross(e1, e2)
+    nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+    return a, np.stack([e1, e2, nrm], axis=2)
+
+
+def material_coordinates(
+    body: TriangulatedBody, points: FloatArray, *, hint: IntArray | None = None
+) -> tuple[IntArray, FloatArray]:
+    """Body-material coordinates of ``points`` (n, 3) [m]: ``(face (n,), coords (n, 3))``.
+
+    ``face`` is the closest triangle, ``coords = (s, t, w)`` with
+    ``x = a + s (b − a) + t (c − a) + w n`` in that triangle's corners ``a, b, c`` and unit normal
+    ``n`` (``s, t`` dimensionless, ``w`` [m]). ``hint`` (n,) warm-starts the closest-face search.
+    """
+    x = np.asarray(points, dtype=float)
+    face = np.asarray(body.closest_facets(x, hint=hint).face, dtype=np.int64)
+    origin, frame = _face_frames(body, face)
+    coords = np.linalg.solve(frame, (x - origin)[:, :, None])[:, :, 0]
+    return face, np.asarray(coords)
+
+
+def material_points(body: TriangulatedBody, face: IntArray, coords: FloatArray) -> FloatArray:
+    """Points (n, 3) [m] at body-material coordinates ``(face, coords)`` on ``body``
+    (the inverse of :func:`material_coordinates` on the body they were taken on)."""
+    origin, frame = _face_frames(body, face)
+    return np.asarray(origin + np.einsum("nij,nj->ni", frame, coords))
+
+
+def inverse_saturation(y: FloatArray, delta: float) -> FloatArray:
+    """The trial ratio ``r`` whose friction mobilisation is ``φ(r) = y`` (y in [0, 1)) for the
+    smoothing ``δ`` of :class:`~.contact.NodalContact`."""
+    yy = np.clip(np.asarray(y, dtype=float), 0.0, 1.0 - 1e-15)
+    if delta <= 0.0:
+        return np.asarray(yy, dtype=float)
+    knee = 1.0 - delta
+    tail = knee - delta * np.log(np.maximum(1.0 - yy, 1e-300) / delta)
+    return np.asarray(np.where(yy <= knee, yy, tail))
+
+
+@dataclass(frozen=True)
+class MotionOptions:
+    """Solver settings of the frames after donning.
+
+    Attributes
+    ----------
+    rtol, accept_rtol, max_iterations, coulomb_rtol
+        As in :func:`~supportfem.solver.wearing.solve_wearing` (Newton tolerance relative to the
+        force scale, the fallback tolerance, iterations per solve, the Coulomb fixed point's
+        tolerance on the limits).
+    max_bisections
+        How often the body motion of a frame that fails may be halved.
+    trust_radius
+        Largest nodal Newton step [m] of the first frictional solve of a frame (``None``: a
+        quarter of the element size).
+    slide_fraction
+        A frame that still fails after all bisections while at least this fraction of the contact
+        nodes is at the Coulomb limit is reported as ``"sliding"`` (no static equilibrium).
+    slip_tolerance
+        Slip [m] of a node in one frame above which it counts as slipping in that frame.
+    """
+
+    rtol: float = 1e-10
+    accept_rtol: float = 1e-6
+    max_iterations: int = 60
+    coulomb_rtol: float = 1e-6
+    max_bisections: int = 4
+    trust_radius: float | None = None
+    slide_fraction: float = 0.9
+    slip_tolerance: float = 1e-6
+
+    def __post_init__(self) -> None:
+        check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
+        check_real(self.accept_rtol, "accept_rtol", low=self.rtol, high=1e-2)
+        check_int(self.max_iterations, "max_iterations", low=1)
+        check_real(self.coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False)
+        check_int(self.max_bisections, "max_bisections", low=0)
+        if self.trust_radius is not None:
+            check_positive(self.trust_radius, "trust_radius")
+        check_real(self.slide_fraction, "slide_fraction", low=0.0, high=1.0, low_inclusive=False)
+        check_real(self.slip_tolerance, "slip_tolerance", low=0.0)
+
+
+def _check_body(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
+    if not isinstance(body, TriangulatedBody):
+        raise fail(name, "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
+    if body.triangles.shape != reference.triangles.shape or not np.array_equal(body.triangles, reference.triangles):
+        raise fail(name, f"a body with the triangulation of the first frame ({reference.n_vertices} vertices, "
+                   f"{reference.n_triangles} triangles)",
+                   f"{body.n_vertices} vertices, {body.n_triangles} triangles"
+                   + ("" if body.triangles.shape != reference.triangles.shape else " with other triangles"))
+    return body
+
+
+class MotionState:
+    """The state of a worn belt between two frames of a moving body (see the module docstring).
+
+    Build it with :meth:`don`; :meth:`advance` solves the next frame and returns its
+    :class:`~supportfem.solver.result.WearingResult`. Attributes: ``body`` (the current body),
+    ``time`` [s], ``positions`` (n, 3) [m], ``slip_total`` (n,) [m] since donning, ``frame`` (the
+    index of the current frame, 0 = donned).
+    """
+
+    def __init__(self, donned: WearingResult, pattern: PatternMesh, fabric: Fabric, body: TriangulatedBody,
+                 law: NormalContactLaw, level: FloatArray | None, *, time: float = 0.0,
+                 options: MotionOptions | None = None) -> None:
+        self.options = MotionOptions() if options is None else options
+        info = donned.info
+        self.mu = float(info["friction"])
+        self.h = float(info["element_size"])
+        self.kernel = MembraneKernel(pattern, fabric.law, level)
+        self.pattern = pattern
+        self.fabric = fabric
+        n = self.kernel.n_nodes
+        if donned.positions.shape != (n, 3):
+            raise fail("donned", f"a result on the same pattern ({n} nodes)", donned.positions.shape)
+        modulus = float(fabric.law.reference_modulus)
+        self.contact = NodalContact(body, law, self.kernel.node_area, friction=self.mu,
+                                    tangential_stiffness=float(info["tangential_stiffness"]),
+                                    predictor_depth=1e-3 * self.h)
+        f_ext = np.zeros(3 * n) if donned.external_force is None else donned.external_force.ravel().copy()
+        self.problem = WearingProblem(self.kernel, self.contact, f_ext, 1e-9 * modulus * self.h)
+        self.mass = np.repeat(self.kernel.node_area, 3)
+        self.free = np.ones(3 * n, dtype=bool)
+        self.solve = get_linear_solver(str(info["linear_solver"]))
+        self.drift_limit = float(info["drift_limit"])
+        self.body = body
+        self.time = float(time)
+        self.frame = 0
+        self.positions = np.array(donned.positions, dtype=float)
+        self.slip_total = np.array(donned.slip, dtype=float)
+        self.iterations = 0
+        # consistent anchors of the donned state (module docstring) and their ratios
+        ev = self.contact.evaluate(self.positions, tangent=False)
+        anchor = self.positions.copy() if donned.friction_anchors is None else np.array(donned.friction_anchors)
+        s, ratio, touching = self._trial(self.positions, anchor, ev)
+        full = inverse_saturation(ratio, self.contact.smoothing)
+        scale = np.where(ratio > 0.0, full / np.where(ratio > 0.0, ratio, 1.0), 1.0)
+        anchor = np.where(touching[:, None], self.positions - s * scale[:, None], self.positions)
+        self.ratio = np.where(touching, full, 0.0)
+        self._store(anchor)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def don(
+        cls,
+        band: Band | PatternMesh | PatternLike,
+        fabric: Fabric,
+        body: TriangulatedBody,
+        *,
+        friction: float | None = None,
+        element_size: float = 0.01,
+        height: float = 0.0,
+        elastic_field: ElasticFieldLike | None = None,
+        contact: NormalContactLaw | None = None,
+        time: float = 0.0,
+        options: MotionOptions | None = None,
+        **wear_options: Any,
+    ) -> tuple[MotionState, WearingResult]:
+        """Don the belt on ``body`` with :func:`solve_wearing` and return ``(state, donned result)``.
+
+        The arguments are those of :func:`solve_wearing` (``wear_options``: any other keyword of
+        it except ``initial_state``, ``tangential_stiffness`` and ``ends``); the donned result is
+        the one ``solve_wearing`` returns for them.
+        """
+        if not isinstance(body, TriangulatedBody):
+            raise fail("body", "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
+        if not isinstance(fabric, Fabric):
+            raise fail("fabric", "a supportfem Fabric", type(fabric).__name__)
+        for key in ("initial_state", "tangential_stiffness", "ends"):
+            if wear_options.get(key) is not None:
+                raise fail(key, "None for a motion (closed bands on the body's own stick stiffness)",
+                           type(wear_options[key]).__name__)
+        h = check_positive(element_size, "element_size")
+        if isinstance(band, PatternMesh):
+            pattern = band
+        elif hasattr(band, "mesh"):
+            pattern = band.mesh(h)
+        else:
+            raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
+        if not isinstance(pattern, PatternMesh) or not pattern.closed:
+            raise fail("band", "a closed band (a motion has no end conditions)", type(pattern).__name__)
+        law = PenaltyContact(100.0 * float(fabric.law.reference_modulus) / h**2, onset=1e-4 * h) \
+            if contact is None else contact
+        donned = solve_wearing(pattern, fabric, body, friction=friction, element_size=h, height=height,
+                               elastic_field=elastic_field, contact=law, **wear_options)
+        level = None
+        if elastic_field is not None:
+            m = pattern.mesh
+            level = np.asarray(elastic_field.evaluate(m.p[:, m.t].mean(axis=1).T), dtype=float)
+        if options is None:
+            keys = ("rtol", "accept_rtol", "max_iterations", "coulomb_rtol", "max_bisections", "trust_radius",
+                    "slide_fraction")
+            options = MotionOptions(**{k: wear_options[k] for k in keys if wear_options.get(k) is not None})
+        return cls(donned, pattern, fabric, body, law, level, time=time, options=options), donned
+
+    # ------------------------------------------------------------------ friction bookkeeping
+    def _trial(self, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation
+               ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+        """Tangential stick offset ``s`` (n, 3) [m], trial ratio (n,) and the touching mask."""
+        nrm = ev.query.normal
+        d = x - anchor
+        s = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
+        limit = self.mu * ev.normal_force
+        touching = (ev.normal_force > 0.0) & (limit > 0.0)
+        ka = self.contact.kt * self.contact.area * self.contact.active
+        ratio = np.where(touching, ka * np.linalg.norm(s, axis=1) / np.where(touching, limit, 1.0), 0.0)
+        return s, ratio, touching
+
+    def _store(self, anchor: FloatArray) -> None:
+        """Keep anchors and positions in material coordinates of the current body."""
+        self.anchor = anchor
+        self._anchor_mc = material_coordinates(self.body, anchor)
+        self._x_mc = material_coordinates(self.body, self.positions, hint=self._anchor_mc[0])
+
+    @property
+    def friction_anchors(self) -> FloatArray:
+        """(n, 3) stick anchors [m] on the current body."""
+        return np.array(self.anchor)
+
+    # ------------------------------------------------------------------ stepping
+    def _opts(self) -> NewtonOptions:
+        o = self.options
+        trust = 0.25 * self.h if o.trust_radius is None else o.trust_radius
+        return NewtonOptions(rtol=o.rtol, max_iterations=o.max_iterations, accept_rtol=o.accept_rtol,
+                             line_search="residual" if self.mu > 0 else "energy", predictor=False,
+                             max_step=trust if self.mu > 0 and np.isfinite(trust) else None)
+
+    def _attempt(self, target: TriangulatedBody) -> tuple[str, FloatArray, int, list[float]]:
+        """Solve the belt on ``target`` from the committed state; ``(outcome, x, iterations, history)``
+        with outcome ``"converged"``, ``"sliding"`` or ``"failed"`` (state not committed)."""
+        anchor = material_points(target, *self._anchor_mc)
+        carried = material_points(target, *self._x_mc)
+        start = carried if self.mu > 0.0 else self.positions
+        self.contact.body = target
+        self.contact.anchor = anchor
+        self.contact.friction = self.mu
+
+        def drift(xf: FloatArray) -> str:
+            ev = self.problem.last
+            if ev is None:
+                return ""
+            touching = ev.normal_force > 0.0
+            if not np.any(touching):
+                return ""
+            d = xf.reshape(-1, 3)[touching] - carried[touching]
+            nrm = ev.query.normal[touching]
+            t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
+            return "sliding" if float(np.linalg.norm(t.mean(axis=0))) > self.drift_limit else ""
+
+        out = coulomb_fixed_point(self.problem, start.ravel().copy(), self.free, self.mass, self.solve, self._opts(),
+                                  drift, self.options.coulomb_rtol, self.mu)
+        if out.converged:
+            return "converged", out.x, out.iterations, out.history
+        if out.reason == "sliding":
+            return "sliding", out.x, out.iterations, out.history
+        ev = self.problem.last
+        if self.mu > 0.0 and ev is not None:
+            touching = ev.normal_force > 0.0
+            slipping = touching & ~ev.stick
+            if np.any(touching) and np.count_nonzero(slipping) >= self.options.slide_fraction * np.count_nonzero(
+                    touching):
+                return "sliding", out.x, out.iterations, out.history
+        return "failed", out.x, out.iterations, out.history
+
+    def _commit(self, target: TriangulatedBody, x: FloatArray) -> tuple[ContactEvaluation, FloatArray]:
+        """Accept ``x`` on ``target``: slip the nodes beyond their bound; returns the evaluation and
+        the slip (n,) [m] of this step."""
+        xs = x.reshape(-1, 3)
+        self.problem.evaluate(x, tangent=False, first=False)
+        ev = self.problem.last
+        assert ev is not None and self.contact.anchor is not None
+        anchor = self.contact.anchor
+        s, ratio, touching = self._trial(xs, anchor, ev)
+        bound = np.maximum(1.0, self.ratio)
+        slips = touching & (ratio > bound)
+        new = anchor.copy()
+        shrink = np.where(slips, bound / np.where(slips, ratio, 1.0), 1.0)
+        new[slips] = xs[slips] - s[slips] * shrink[slips, None]
+        new[~touching] = xs[~touching]
+        slip = np.where(touching, np.linalg.norm(new - anchor, axis=1), 0.0)
+        self.ratio = np.where(touching, np.minimum(ratio, bound), 0.0) if self.mu > 0 else np.zeros_like(ratio)
+        self.slip_total = self.slip_total + slip
+        self.body = target
+        self.positions = xs.copy()
+        self._store(new if self.mu > 0 else xs.copy())
+        return ev, slip
+
+    def advance(self, body: TriangulatedBody, time: float) -> WearingResult:
+        """Solve the belt on the next frame ``body`` at ``time`` [s] (> the current time).
+
+        Returns the frame's :class:`WearingResult`; its ``info`` adds ``time``, ``frame``,
+        ``bisections``, ``slip_increment`` ((n,) [m] slip relative to the body in this frame) and
+        ``slipping_fraction`` (of the contact nodes that slipped more than ``slip_tolerance``).
+        Status ``"sliding"`` when the belt has no static equilibrium on the body (the state is
+        then left where the solve stopped). Raises :class:`ConvergenceError` naming the frame and
+        time when the frame cannot be solved after all bisections (the state is unchanged).
+        """
+        target = _check_body(body, self.body, "body")
+        t = check_real(time, "time")
+        if not t > self.time:
+            raise fail("time", f"a time after the current one ({self.time:g} s)", time)
+        v0 = self.body.vertices
+        dv = target.vertices - v0
+        done, queue, bisections = 0.0, [1.0], 0
+        iterations, history = 0, []
+        slip = np.zeros(len(self.positions))
+        status = "converged"
+        ev: ContactEvaluation | None = None
+        previous = self.body
+        while queue:
+            s = queue[0]
+            sub = target if s == 1.0 else previous.with_vertices(v0 + s * dv, check=False)
+            outcome, x, its, hist = self._attempt(sub)
+            iterations += its
+            history.extend(hist)
+            if outcome == "converged":
+                ev, step_slip = self._commit(sub, x)
+                slip += step_slip
+                done = s
+                queue.pop(0)
+                continue
+            self.contact.body = self.body
+            if outcome == "sliding" or bisections >= self.options.max_bisections:
+                if outcome == "sliding":
+                    status = "sliding"
+                    self.body = sub
+                    self.positions = x.reshape(-1, 3).copy()
+                    self.contact.body = sub
+                    self.problem.evaluate(x, tangent=False, first=False)
+                    ev = self.problem.last
+                    break
+                raise ConvergenceError(
+                    f"The belt could not be solved at frame {self.frame + 1} (t = {t:g} s): Newton failed "
+                    f"{bisections} times with the body motion bisected down to {s - done:.3g} of the frame; "
+                    f"residual {hist[-1] if hist else float('nan'):.3e} N.",
+                    residual_history=hist, load_step=self.frame + 1,
+                    remedy="use a finer time step (smaller dt), a finer element_size, or check that the "
+                    "body does not move through the belt.")
+            bisections += 1
+            queue.insert(0, 0.5 * (done + s))
+        self.time = t
+        self.frame += 1
+        self.iterations += iterations
+        assert ev is not None
+        touching = ev.normal_force > 0.0
+        n_touch = max(int(np.count_nonzero(touching)), 1)
+        frac = float(np.count_nonzero(touching & (slip > self.options.slip_tolerance))) / n_touch
+        extra = {"time": t, "frame": self.frame, "bisections": bisections, "slip_increment": slip,
+                 "slipping_fraction": frac}
+        return self._result(ev, status, iterations, history, extra)
+
+    def _result(self, ev: ContactEvaluation, status: str, iterations: int, history: Sequence[float],
+                extra: dict[str, Any]) -> WearingResult:
+        xs = self.positions
+        kernel = self.kernel
+        cur_area = kernel.current_node_area(xs)
+        pressure = np.where(cur_area > 0, ev.normal_force / cur_area, 0.0)
+        if status == "converged" and not np.any(ev.normal_force > 0.0):
+            status = "no contact"
+        lam, tension, state = kernel.principal_response(xs)
+        pattern = self.pattern
+        return WearingResult(
+            status=status, iterations=iterations, pattern_coords=pattern.points, positions=xs.copy(),
+            triangles=pattern.triangles, pressure=pressure,
+            contact_force=ev.normal_force[:, None] * ev.query.normal + ev.friction_force,
+            normals=ev.query.normal.copy(), gap=ev.query.gap.copy(), in_contact=ev.normal_force > 0.0,
+            current_area=cur_area, reference_area=kernel.node_area.copy(), slip=self.slip_total.copy(),
+            body_points=ev.query.closest.copy(), element_state=state, element_stretch=lam,
+            element_tension=tension, element_zones=pattern.zones.copy(),
+            external_force=self.problem.f_ext.reshape(-1, 3).copy(), friction_anchors=self.friction_anchors,
+            zone_names=tuple(pattern.zone_names), residual_history=list(history), load_steps=1,
+            info={"friction": self.mu, "element_size": self.h, "drift_limit": self.drift_limit, **extra},
+        )
