@@ -61,6 +61,7 @@ from .materials import (
     simulate_strip_test,
 )
 from .metrics import ComfortParameters, frame_metrics, zone_metrics
+from .motion import MotionResult, solve_motion
 from .solver import Clamp, EndLoad, WearingResult, solve_wearing
 
 __all__ = [
@@ -87,6 +88,7 @@ __all__ = [
     "MembraneLaw",
     "MeshReadError",
     "MissingDependencyError",
+    "MotionResult",
     "NormalContactLaw",
     "OrthotropicCurveLaw",
     "PatternMesh",
@@ -112,6 +114,7 @@ __all__ = [
     "reference_schemes",
     "sample_population",
     "simulate_strip_test",
+    "solve_motion",
     "solve_wearing",
     "write_body",
     "zone_metrics",

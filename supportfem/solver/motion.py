@@ -115,7 +115,9 @@ class MotionOptions:
     rtol, accept_rtol, max_iterations, coulomb_rtol
         As in :func:`~supportfem.solver.wearing.solve_wearing` (Newton tolerance relative to the
         force scale, the fallback tolerance, iterations per solve, the Coulomb fixed point's
-        tolerance on the limits).
+        tolerance on the limits). ``rtol`` is 1e-8 here: the contact residual on a triangulated
+        body has a noise floor near 1e-9–1e-8 of the force scale, and below it a frame only spends
+        :data:`~supportfem.solver.newton.ACCEPT_STALL` iterations before ``accept_rtol`` takes it.
     max_bisections
         How often the body motion of a frame that fails may be halved.
     trust_radius
@@ -128,7 +130,7 @@ class MotionOptions:
         Slip [m] of a node in one frame above which it counts as slipping in that frame.
     """
 
-    rtol: float = 1e-10
+    rtol: float = 1e-8
     accept_rtol: float = 1e-6
     max_iterations: int = 60
     coulomb_rtol: float = 1e-6
@@ -281,6 +283,29 @@ class MotionState:
         self._anchor_mc = material_coordinates(self.body, anchor)
         self._x_mc = material_coordinates(self.body, self.positions, hint=self._anchor_mc[0])
 
+    def snapshot(self) -> dict[str, FloatArray]:
+        """The state between frames as arrays (positions, anchors, ratios, slip, time, frame, iterations)."""
+        return {"positions": self.positions.copy(), "anchor": np.array(self.anchor), "ratio": self.ratio.copy(),
+                "slip_total": self.slip_total.copy(), "time": np.array(self.time),
+                "frame": np.array(float(self.frame)), "iterations": np.array(float(self.iterations))}
+
+    def restore(self, snapshot: dict[str, Any], body: TriangulatedBody) -> None:
+        """Continue from a :meth:`snapshot` taken on ``body`` (same pattern and triangulation)."""
+        body = _check_body(body, self.body, "body")
+        n = len(self.positions)
+        positions = np.asarray(snapshot["positions"], dtype=float)
+        if positions.shape != (n, 3):
+            raise fail("snapshot", f"a state of this belt ({n} nodes)", positions.shape)
+        self.body = body
+        self.contact.body = body
+        self.positions = positions.copy()
+        self.ratio = np.asarray(snapshot["ratio"], dtype=float).copy()
+        self.slip_total = np.asarray(snapshot["slip_total"], dtype=float).copy()
+        self.time = float(snapshot["time"])
+        self.frame = int(snapshot["frame"])
+        self.iterations = int(snapshot["iterations"])
+        self._store(np.asarray(snapshot["anchor"], dtype=float).copy())
+
     @property
     def friction_anchors(self) -> FloatArray:
         """(n, 3) stick anchors [m] on the current body."""
@@ -358,7 +383,7 @@ class MotionState:
         """Solve the belt on the next frame ``body`` at ``time`` [s] (> the current time).
 
         Returns the frame's :class:`WearingResult`; its ``info`` adds ``time``, ``frame``,
-        ``bisections``, ``slip_increment`` ((n,) [m] slip relative to the body in this frame) and
+        ``bisections``, ``slip_increment`` (n floats [m], the slip relative to the body in this frame) and
         ``slipping_fraction`` (of the contact nodes that slipped more than ``slip_tolerance``).
         Status ``"sliding"`` when the belt has no static equilibrium on the body (the state is
         then left where the solve stopped). Raises :class:`ConvergenceError` naming the frame and
@@ -414,7 +439,7 @@ class MotionState:
         touching = ev.normal_force > 0.0
         n_touch = max(int(np.count_nonzero(touching)), 1)
         frac = float(np.count_nonzero(touching & (slip > self.options.slip_tolerance))) / n_touch
-        extra = {"time": t, "frame": self.frame, "bisections": bisections, "slip_increment": slip,
+        extra = {"time": t, "frame": self.frame, "bisections": bisections, "slip_increment": slip.tolist(),
                  "slipping_fraction": frac}
         return self._result(ev, status, iterations, history, extra)
 
