@@ -85,6 +85,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--posture", default="standing", help=f"one of {', '.join(_POSTURES)} (default standing)")
     w.add_argument("--save", default=None, metavar="FILE", help="write the solved state to FILE (.npz or .vtu)")
     _body_options(w)
+    from ._cli_motion import add_parser as _add_motion
+
+    _add_motion(sub)
     return top
 
 
@@ -266,6 +269,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
+        if args.command == "motion":
+            from ._cli_motion import run as _motion
+
+            return _motion(args)
         return _compare(args) if args.command == "compare" else _wear(args)
     except (_BadInput, InvalidInputError) as exc:
         print(f"supportfem {args.command}: error: {exc}", file=sys.stderr)

@@ -34,7 +34,7 @@ from .solver.motion import MotionOptions, MotionState
 from .solver.result import WearingResult
 from .solver.wearing import ElasticFieldLike, PatternLike
 
-__all__ = ["METRIC_COLUMNS", "MotionResult", "solve_motion"]
+__all__ = ["METRIC_COLUMNS", "MotionResult", "design_motion", "solve_motion"]
 
 FloatArray = NDArray[np.float64]
 
@@ -358,3 +358,32 @@ def _result(frames: list[WearingResult], table: _Table, t: FloatArray, bodies: l
         phases=labels[:n], donning_seconds=donning_seconds, seconds=_time.perf_counter() - t_start,
         info={"element_level": level},
     )
+
+
+def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> MotionResult:
+    """:func:`solve_motion` of a :class:`~supportfem.design.BeltDesign` on a
+    :class:`~supportfem.geometry.torso.PregnantTorso` through a
+    :class:`~supportfem.geometry.posture.PostureSequence`.
+
+    The bodies are ``sequence.bodies(torso)`` at ``sequence.times``; the belt height, elastic field
+    and soft-tissue contact come from ``design.wear_kwargs`` on the first posed body, the body load
+    from ``torso.abdominal_load``, the phases from ``sequence.phase_labels()`` where the sequence
+    has them. ``kwargs`` go to :func:`solve_motion` (``element_size``, ``friction``, ``journal``, ...).
+    """
+    from .design import BeltDesign
+    from .geometry.posture import PostureSequence
+    from .geometry.torso import PregnantTorso
+
+    if not isinstance(design, BeltDesign):
+        raise fail("design", "a BeltDesign", type(design).__name__)
+    if not isinstance(torso, PregnantTorso):
+        raise fail("torso", "a PregnantTorso", type(torso).__name__)
+    if not isinstance(sequence, PostureSequence):
+        raise fail("sequence", "a PostureSequence", type(sequence).__name__)
+    bodies = list(sequence.bodies(torso))
+    kw: dict[str, Any] = {**design.wear_kwargs(bodies[0]), "body_load": torso.abdominal_load}
+    labels = getattr(sequence, "phase_labels", None)
+    if callable(labels):
+        kw["phases"] = labels()
+    kw.update(kwargs)
+    return solve_motion(design.pattern, design.fabric, bodies, times=sequence.times, **kw)
