@@ -211,3 +211,29 @@ def test_save_writes_a_tidy_table_and_time_series(tmp_path: Path) -> None:
         np.testing.assert_allclose(point_data["pressure_kPa"], res.frames[2].pressure * 1e-3)
     assert set(res.phase_table()) == {"standing", "turning"}
     assert res.volatility >= 0.0
+
+
+def _elliptic(a: float, b: float) -> sf.TriangulatedBody:
+    base = sf.TriangulatedBody.cylinder(1.0, 0.3, 48, 12, bottom=-0.15)
+    v = base.vertices.copy()
+    v[:, 0] *= a
+    v[:, 1] *= b
+    return sf.TriangulatedBody(v, base.triangles, check=False)
+
+
+@pytest.mark.slow
+def test_frictionless_motion_is_path_independent() -> None:
+    """Without friction the equilibrium has no history: a frame of the motion equals the belt
+    donned afresh by solve_wearing on that frame's body (an elliptic cylinder whose section
+    changes from frame to frame), to the solver tolerances."""
+    bodies = [_elliptic(0.13 + 0.002 * k, 0.10 - 0.002 * k) for k in range(3)]
+    band = sf.Band(length=0.62, width=0.05)
+    res = sf.solve_motion(band, FABRIC, bodies, times=[0.0, 0.02, 0.04], friction=0.0, element_size=0.02,
+                          height=-0.025)
+    assert res.status == "completed"
+    for k in (1, 2):
+        ref = sf.solve_wearing(band, FABRIC, bodies[k], friction=0.0, element_size=0.02, height=-0.025)
+        frame = res.frames[k]
+        assert ref.status == frame.status == "converged"
+        assert np.max(np.abs(frame.pressure - ref.pressure)) <= 1e-6 * np.max(ref.pressure)
+        assert np.max(np.abs(frame.positions - ref.positions)) <= 1e-6 * 0.13

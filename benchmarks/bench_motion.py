@@ -1,0 +1,60 @@
+"""One reference scheme worn through a walking sequence on the parametric torso, frame by frame.
+
+Prints the number of frames, the Newton iterations per frame after donning (median, max), the
+seconds per frame and the donning time separately, and the support force range. The issue's
+targets: 400 frames (8 s at 0.02 s) at the quick setting in ≤ 3 min on 2 cores, ≤ 10 min at the
+default setting, a median of ≤ 4 Newton iterations per frame after donning.
+
+Run: ``python benchmarks/bench_motion.py [--duration 8] [--scheme uniform] [--sequence walking] [--default]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+
+def main() -> None:
+    import supportfem as sf
+    from supportfem.cli import _DEFAULT, QUICK
+    from supportfem.geometry.posture import PostureSequence
+    from supportfem.geometry.sequences import day_sequence
+    from supportfem.motion import design_motion
+    from supportfem.study import default_designs
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=8.0)
+    ap.add_argument("--dt", type=float, default=0.02)
+    ap.add_argument("--scheme", default="uniform")
+    ap.add_argument("--sequence", default="walking", choices=("walking", "turning", "sit_to_stand", "day"))
+    ap.add_argument("--default", action="store_true", help="the default setting instead of --quick")
+    args = ap.parse_args()
+    setting = _DEFAULT if args.default else QUICK
+    torso = sf.PregnantTorso(30.0, 1.63, 65.0, resolution=setting["resolution"])
+    design = default_designs(torso)[args.scheme]
+    if args.sequence == "day":
+        seq = day_sequence(args.duration, dt=args.dt)
+    else:
+        seq = getattr(PostureSequence, args.sequence)(args.duration, dt=args.dt)
+    t0 = time.perf_counter()
+    res = design_motion(design, torso, seq, element_size=setting["element_size"])
+    total = time.perf_counter() - t0
+    its = np.asarray(res.metrics["iterations"][1:], dtype=float)
+    frames = len(res.frames) - 1
+    per_frame = (total - res.donning_seconds) / max(frames, 1)
+    f = np.asarray(res.metrics["support_force_N"], dtype=float)
+    print(f"{args.scheme} / {args.sequence}, {args.duration:g} s at dt {args.dt:g} s, "
+          f"{'default' if args.default else 'quick'} setting (element {setting['element_size']} m, torso "
+          f"{setting['resolution']} m): status {res.status}")
+    print(f"frames after donning      {frames}")
+    print(f"iterations per frame      median {np.median(its):.0f}, max {its.max():.0f}, mean {its.mean():.1f}")
+    print(f"seconds per frame         {per_frame:.2f}")
+    print(f"donning                   {res.donning_seconds:.1f} s ({int(res.metrics['iterations'][0])} iterations)")
+    print(f"total                     {total:.1f} s")
+    print(f"support force F_t         {f.min():.2f} .. {f.max():.2f} N, volatility {100 * res.volatility:.1f} %")
+
+
+if __name__ == "__main__":
+    main()
