@@ -4,7 +4,8 @@ A band is worn on a triangulated ellipsoid ("a trunk") that then leans forward a
 in one second, 21 frames. Friction carries the belt with the body (its anchors live in the body's
 material coordinates), so the pressure on the skin does not change — only its direction does:
 the support force along the fixed vertical, ``F_t = −Σ p_i A_i n_i·z`` (the belt sits below the
-widest section and lifts), follows the lean as ``−Σ p_i A_i (R_t n_i)·z`` with the normals ``n_i`` of frame 0 and the rotation ``R_t`` of frame ``t``.
+widest section and lifts), follows the lean as ``−Σ p_i A_i (R_t n_i)·z`` with the normals ``n_i``
+of frame 0 and the rotation ``R_t`` of frame ``t``.
 The example solves the motion with :func:`supportfem.solve_motion`, compares ``F_t`` with that
 prediction and plots both over time.
 
