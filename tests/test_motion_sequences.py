@@ -50,3 +50,37 @@ def test_phased_sequence_checks_its_phases() -> None:
 def test_motion_command_refuses_bad_options(argv: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["motion", "--quick", *argv]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_motion_command_writes_table_series_and_figure(tmp_path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    """The command end to end with a small stand-in for the torso run (a belt on a turning cylinder)."""
+    import supportfem.cli as cli
+    import supportfem.motion as motion
+
+    body = sf.TriangulatedBody.cylinder(0.12, 0.3, 36, 12, bottom=-0.15)
+    curve = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
+    fabric = sf.Fabric.isotropic(curve, poisson=0.3)
+    rz = lambda a: np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1.0]])  # noqa: E731
+    calls = []
+
+    def fake(design, torso, seq, **kw):  # type: ignore[no-untyped-def]
+        calls.append((design, len(seq), kw))
+        n = 3
+        bodies = [body.with_vertices(body.vertices @ rz(0.01 * k).T, check=False) for k in range(n)]
+        return sf.solve_motion(sf.Band(length=0.66, width=0.06), fabric, bodies, times=seq.times[:n], friction=0.5,
+                               element_size=0.02, height=-0.03, phases=seq.phase_labels()[:n],
+                               journal=kw["journal"], fresh=kw["fresh"])
+
+    monkeypatch.setattr(cli, "_torso_and_designs", lambda args, res: ("torso", {"uniform": "u", "gradient": "g"}))
+    monkeypatch.setattr(motion, "design_motion", fake)
+    out = tmp_path / "m"
+    code = main(["motion", "--quick", "--scheme", "uniform,gradient", "--sequence", "day", "--duration", "0.5",
+                 "--out", str(out), "--no-progress"])
+    assert code == 0
+    assert [c[0] for c in calls] == ["u", "g"] and calls[0][1] == 26
+    for name in ("uniform", "gradient"):
+        for f in ("metrics.csv", "belt.xdmf", "body.xdmf", "journal.jsonl"):
+            assert (out / name / f).exists()
+    assert (out / "motion.png").stat().st_size > 0
+    text = capsys.readouterr().out
+    assert "volatility" in text and "standing" in text

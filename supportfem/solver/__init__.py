@@ -3,6 +3,7 @@
 from .contact import NodalContact
 from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
+from .motion import MotionOptions, MotionState
 from .newton import NewtonOptions, NewtonOutcome, newton
 from .placement import place_on_body, section_hull
 from .result import WearingResult
@@ -13,6 +14,8 @@ __all__ = [
     "Clamp",
     "EndLoad",
     "MembraneKernel",
+    "MotionOptions",
+    "MotionState",
     "NewtonOptions",
     "NewtonOutcome",
     "NodalContact",
