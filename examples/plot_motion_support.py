@@ -34,7 +34,7 @@ def main(*, frames: int = 21, lean_deg: float = 10.0, element_size: float = 0.02
     angles = np.deg2rad(lean_deg) * np.sin(2.0 * np.pi * times)
     bodies = [trunk.with_vertices(trunk.vertices @ _rx(a).T, check=False) for a in angles]
     band = sf.Band(length=0.6, width=0.06)
-    res = sf.solve_motion(band, fabric, bodies, times=times, friction=0.4, element_size=element_size, height=-0.11)
+    res = sf.solve_motion(band, fabric, bodies, times=times, friction=0.4, element_size=element_size, height=-0.09)
     first = res.frames[0]
     force = first.pressure * first.current_area
     # the belt presses the body along -n: the lift is -Σ p A n·z
