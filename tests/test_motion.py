@@ -237,3 +237,39 @@ def test_frictionless_motion_is_path_independent() -> None:
         assert ref.status == frame.status == "converged"
         assert np.max(np.abs(frame.pressure - ref.pressure)) <= 1e-6 * np.max(ref.pressure)
         assert np.max(np.abs(frame.positions - ref.positions)) <= 1e-6 * 0.13
+
+
+def _twisted(phi: float) -> sf.TriangulatedBody:
+    """The cylinder's skin turned by ``phi w(θ)``, ``w = (1 + sin θ)/2``: the front (+y) by ``phi``,
+    the back not at all; the surface stays the same cylinder, only its material points move."""
+    base = _cylinder()
+    v = base.vertices.copy()
+    th, r = np.arctan2(v[:, 1], v[:, 0]), np.hypot(v[:, 0], v[:, 1])
+    th = th + phi * 0.5 * (1.0 + np.sin(th))
+    v[:, 0], v[:, 1] = r * np.cos(th), r * np.sin(th)
+    return sf.TriangulatedBody(v, base.triangles, check=False)
+
+
+@pytest.mark.slow
+def test_creep_a_belt_dragged_beyond_the_friction_limit_slides_and_says_so() -> None:
+    """The skin under a belt on a cylinder is twisted by 1° per frame at the front and not at the
+    back. Friction drags the belt until it cannot hold it, then the belt creeps: in the steady state
+    (uniform pressure and limit) the friction torques balance when the belt turns at the median
+    skin rate, ``φ'/2``, and the mean slip relative to the skin per frame is
+    ``R φ' mean|w − 1/2| = R φ' / π`` (0.667 mm). Every frame reports its slip and its slipping
+    fraction rather than losing them."""
+    n = 11
+    bodies = [_twisted(np.deg2rad(1.0 * k)) for k in range(n)]
+    res = sf.solve_motion(_band(), FABRIC, bodies, times=0.02 * np.arange(n), friction=0.2, element_size=0.02,
+                          height=-0.03)
+    assert res.status == "completed"
+    assert all(s == "converged" for s in res.metrics["status"])
+    inc = np.asarray(res.metrics["slip_increment_mm"])
+    assert inc[1] < 0.01 * inc[-1]  # the first degree is (nearly) held by friction
+    steady = RADIUS * np.deg2rad(1.0) / np.pi * 1e3
+    assert inc[-1] == pytest.approx(steady, rel=0.02)
+    assert res.metrics["slipping_fraction"][-1] > 0.9
+    turn = _mean_turn(res.frames[-2].positions, res.frames[-1].positions)
+    assert turn == pytest.approx(0.5, rel=0.05)
+    # the slip since donning adds up the increments
+    assert float(res.metrics["slip_mm"][-1]) == pytest.approx(float(np.sum(inc)), rel=1e-9)
