@@ -65,8 +65,10 @@ class MotionResult:
     sequence_comfort
         ``C = mean_t C_t − ζ max_t max(0, p_t^max − p_lim)`` (eq. 15) over the solved frames.
     status
-        ``"completed"`` (every frame solved) or ``"sliding"`` (the belt lost its static
-        equilibrium on the last frame; the frames after it were not solved).
+        ``"completed"`` (every frame solved), ``"sliding"`` (the belt lost its static
+        equilibrium on the last frame; the frames after it were not solved) or ``"failed"`` (the
+        ``partial_result`` of a :class:`~supportfem.errors.ConvergenceError`: the frames before
+        the one that could not be solved).
     body_vertices
         (T, n_vertices, 3) body vertices of each solved frame [m]; ``body_triangles`` their triangles.
     phases

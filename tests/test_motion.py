@@ -273,3 +273,28 @@ def test_creep_a_belt_dragged_beyond_the_friction_limit_slides_and_says_so() -> 
     assert turn == pytest.approx(0.5, rel=0.05)
     # the slip since donning adds up the increments
     assert float(res.metrics["slip_mm"][-1]) == pytest.approx(float(np.sum(inc)), rel=1e-9)
+
+
+def test_a_frame_that_cannot_be_solved_names_frame_and_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    """After all bisections a failing frame raises ConvergenceError naming the frame and its time;
+    the frames solved before it come with the error."""
+    body = _cylinder()
+    bodies = [_turned(body, 1.0 * k) for k in range(4)]
+    original = MotionState._attempt
+    tries: list[float] = []
+
+    def attempt(self: MotionState, target: sf.TriangulatedBody):  # type: ignore[no-untyped-def]
+        if self.frame >= 2:
+            tries.append(1.0)
+            x = self.positions.ravel().copy()
+            return "failed", x, 1, [1.0]
+        return original(self, target)
+
+    monkeypatch.setattr(MotionState, "_attempt", attempt)
+    with pytest.raises(sf.ConvergenceError, match=r"frame 3 \(t = 0\.06 s\)") as info:
+        sf.solve_motion(_band(), FABRIC, bodies, times=0.02 * np.arange(4), friction=0.5, element_size=0.02,
+                        height=-0.03)
+    assert len(tries) == 5  # the frame and its four bisections
+    partial = info.value.partial_result  # type: ignore[attr-defined]
+    assert len(partial.frames) == 3 and partial.status == "failed"
+    assert all(f.status == "converged" for f in partial.frames)
