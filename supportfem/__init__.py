@@ -63,6 +63,7 @@ from .materials import (
     simulate_strip_test,
 )
 from .metrics import ComfortParameters, frame_metrics, zone_metrics
+from .motion import MotionResult, solve_motion
 from .solver import Clamp, EndLoad, WearingResult, solve_wearing
 
 __all__ = [
@@ -89,6 +90,7 @@ __all__ = [
     "MembraneLaw",
     "MeshReadError",
     "MissingDependencyError",
+    "MotionResult",
     "NonFiniteError",
     "NormalContactLaw",
     "OrthotropicCurveLaw",
@@ -116,6 +118,7 @@ __all__ = [
     "reference_schemes",
     "sample_population",
     "simulate_strip_test",
+    "solve_motion",
     "solve_wearing",
     "write_body",
     "zone_metrics",

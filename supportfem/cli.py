@@ -100,6 +100,9 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true",
                    help="no progress bar of the load steps on stderr (default: shown when stderr is a terminal)")
     _body_options(w)
+    from ._cli_motion import add_parser as _add_motion
+
+    _add_motion(sub)
     from .report._cli import register as _register_display
 
     _register_display(sub)
@@ -342,6 +345,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
+        if args.command == "motion":
+            from ._cli_motion import run as _motion
+
+            return _motion(args)
         if getattr(args, "run", None) is not None:
             return int(args.run(args))
         return _compare(args) if args.command == "compare" else _wear(args)

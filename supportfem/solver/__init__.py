@@ -4,6 +4,7 @@ from .contact import NodalContact
 from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
+from .motion import MotionOptions, MotionState
 from .newton import NewtonOptions, NewtonOutcome, newton
 from .placement import place_on_body, section_hull
 from .result import WearingResult
@@ -14,6 +15,8 @@ __all__ = [
     "Clamp",
     "EndLoad",
     "MembraneKernel",
+    "MotionOptions",
+    "MotionState",
     "NewtonOptions",
     "NewtonOutcome",
     "NodalContact",
