@@ -85,7 +85,18 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--posture", default="standing", help=f"one of {', '.join(_POSTURES)} (default standing)")
     w.add_argument("--save", default=None, metavar="FILE", help="write the solved state to FILE (.npz or .vtu)")
     _body_options(w)
+    _register_optimize(sub)
     return top
+
+
+def _register_optimize(sub: Any) -> None:
+    """``supportfem optimize`` (the opt extra); registered only when scikit-learn is importable."""
+    import importlib.util
+
+    if importlib.util.find_spec("sklearn") is not None:
+        from .optimize._cli import add_parser
+
+        add_parser(sub)
 
 
 class _BadInput(Exception):
@@ -266,6 +277,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
+        if args.command == "optimize":
+            from .optimize._cli import BadOption, run
+
+            try:
+                return run(args)
+            except BadOption as exc:
+                raise _BadInput(str(exc)) from exc
         return _compare(args) if args.command == "compare" else _wear(args)
     except (_BadInput, InvalidInputError) as exc:
         print(f"supportfem {args.command}: error: {exc}", file=sys.stderr)

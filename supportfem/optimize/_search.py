@@ -221,6 +221,7 @@ def maximize(
     objective_key: Any = None,
     seed: int | None = None,
     progress: bool = False,
+    strategy: Literal["surrogate", "random"] = "surrogate",
 ) -> OptimizeResult:
     """Maximise ``objective`` over ``{x : lower ≤ x ≤ upper, A_ub x ≤ b_ub}`` (see the module docstring).
 
@@ -255,6 +256,10 @@ def maximize(
         Seed of the random streams (required with a journal); ``None`` draws fresh entropy.
     progress
         A tqdm progress bar on stderr.
+    strategy
+        ``"surrogate"`` (the search above) or ``"random"``: the same budget, rounds, journal and
+        executor, but every point drawn uniformly from the feasible set (independent hit-and-run
+        samples from round ``r``'s stream) — the baseline a surrogate search must beat.
     """
     if not callable(objective):
         raise fail("objective", "a callable objective(x) -> float", type(objective).__name__)
@@ -275,9 +280,13 @@ def maximize(
         raise fail("executor", "None or a concurrent.futures.Executor (with submit())", type(executor).__name__)
     if not isinstance(progress, bool):
         raise fail("progress", "a bool", progress)
+    if strategy not in ("surrogate", "random"):
+        raise fail("strategy", "'surrogate' or 'random'", strategy)
     span = upper - lower
     poly = Polytope(A * span[None, :], b - A @ lower)
     settings = search_settings(lower, upper, A, b, n0, nr, q, ucb, root, _objective_key(objective, objective_key))
+    if strategy == "random":
+        settings["strategy"] = "random"
     jr = _open_journal(journal, settings)
     done: dict[tuple[int, int], dict[str, Any]] = {}
     if jr is not None:
@@ -339,7 +348,9 @@ def maximize(
         if all((0, j) in done for j in range(n0)):
             xs0 = [np.asarray(done[(0, j)]["x"], dtype=float) for j in range(n0)]
         else:
-            xs0 = [to_x(z) for z in poly.latin_hypercube(n0, np.random.default_rng([root, 0]))]
+            rng0 = np.random.default_rng([root, 0])
+            z0 = poly.latin_hypercube(n0, rng0) if strategy == "surrogate" else poly.uniform(n0, rng0)
+            xs0 = [to_x(z) for z in z0]
         evaluate(0, xs0)
         best.append(_best(history))
         for r in range(1, nr + 1):
@@ -347,6 +358,9 @@ def maximize(
             if all((r, j) in done for j in range(q)):
                 xs = [np.asarray(done[(r, j)]["x"], dtype=float) for j in range(q)]
                 seconds.append(0.0)
+            elif strategy == "random":
+                xs = [to_x(z) for z in poly.uniform(q, np.random.default_rng([root, r]))]
+                seconds.append(time.perf_counter() - t0)
             else:
                 from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
