@@ -114,6 +114,9 @@ class OptimizeResult:
         read back from the journal).
     resumed
         How many evaluations were read from the journal instead of being computed.
+    acquisition_cpu_seconds
+        (n_rounds,) CPU time of this process for the same steps [s] (on a loaded machine the wall
+        time can be many times larger).
     """
 
     x: FloatArray
@@ -124,6 +127,7 @@ class OptimizeResult:
     message: str
     acquisition_seconds: FloatArray
     resumed: int = 0
+    acquisition_cpu_seconds: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def n_evaluations(self) -> int:
@@ -343,6 +347,7 @@ def maximize(
 
     best: list[float] = []
     seconds: list[float] = []
+    cpu: list[float] = []
     try:
         # round 0: the initial design (or its journalled points)
         if all((0, j) in done for j in range(n0)):
@@ -354,13 +359,15 @@ def maximize(
         evaluate(0, xs0)
         best.append(_best(history))
         for r in range(1, nr + 1):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             if all((r, j) in done for j in range(q)):
                 xs = [np.asarray(done[(r, j)]["x"], dtype=float) for j in range(q)]
                 seconds.append(0.0)
+                cpu.append(0.0)
             elif strategy == "random":
                 xs = [to_x(z) for z in poly.uniform(q, np.random.default_rng([root, r]))]
                 seconds.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
             else:
                 from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
@@ -368,6 +375,7 @@ def maximize(
                     xs = _propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
                                   to_x)
                 seconds.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
             evaluate(r, xs)
             best.append(_best(history))
     finally:
@@ -384,7 +392,7 @@ def maximize(
     else:
         x_best, f_best = np.full(d, np.nan), math.nan
     return OptimizeResult(x_best, f_best, tuple(history), np.asarray(best, dtype=float), bool(ok), msg,
-                          np.asarray(seconds, dtype=float), resumed)
+                          np.asarray(seconds, dtype=float), resumed, np.asarray(cpu, dtype=float))
 
 
 def search_settings(lower: FloatArray, upper: FloatArray, A: FloatArray, b: FloatArray, n_initial: int,
