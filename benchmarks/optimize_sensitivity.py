@@ -4,7 +4,8 @@ From the base design (the uniform reference scheme: levels 1, pre-stretch 0.15, 
 pattern and placement), every variable is moved alone to a low and a high value — a scalar to
 its bounds, an elastic level by ±δ (the largest single-level change the step limit of eq. 9
 allows) — and Q, the support and the peak pressure are printed. Each evaluation is one quick
-solve per posture. Usage: ``python benchmarks/optimize_sensitivity.py [OUT_DIR] [posture ...]``.
+solve per posture. Usage: ``python benchmarks/optimize_sensitivity.py [OUT_DIR] [posture ...]``;
+``SENSITIVITY_VARIABLES=name,name`` restricts the variables moved.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ import numpy as np
 from supportfem.optimize import BeltDesignSpace, BeltObjective
 
 
-def main(out: str = "sensitivity", postures: tuple[str, ...] = ("standing",)) -> list[dict[str, float | str]]:
+def main(out: str = "sensitivity", postures: tuple[str, ...] = ("standing",),
+         variables: tuple[str, ...] | None = None) -> list[dict[str, float | str]]:
     space = BeltDesignSpace()
     obj = BeltObjective(space, postures=postures)
     x0 = space.base_x()
@@ -40,6 +42,8 @@ def main(out: str = "sensitivity", postures: tuple[str, ...] = ("standing",)) ->
     table: list[dict[str, float | str]] = [{"variable": "base", "low": float("nan"), "high": float("nan"), **{
         f"{k}_low": v for k, v in base.items()}, **{f"{k}_high": v for k, v in base.items()}}]
     for k, name in enumerate(space.names):
+        if variables is not None and name not in variables:
+            continue
         step = space.limits.delta
         a, b = (x0[k] - step, x0[k] + step) if name.startswith("alpha") else (lo[k], hi[k])
         row: dict[str, float | str] = {"variable": name, "low": float(a), "high": float(b)}
@@ -55,4 +59,8 @@ def main(out: str = "sensitivity", postures: tuple[str, ...] = ("standing",)) ->
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "sensitivity", tuple(sys.argv[2:]) or ("standing",))
+    import os
+
+    chosen = os.environ.get("SENSITIVITY_VARIABLES")
+    main(sys.argv[1] if len(sys.argv) > 1 else "sensitivity", tuple(sys.argv[2:]) or ("standing",),
+         tuple(chosen.split(",")) if chosen else None)
