@@ -267,3 +267,21 @@ def test_core_never_imports_the_optimizer_and_missing_sklearn_is_explained() -> 
             raise SystemExit('no error')
     """)
     subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=120)
+
+
+def test_journal_object_and_progress_bar(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from supportfem.journal import Journal
+    from supportfem.optimize import search_settings
+
+    box = np.array([[0.0, 1.0]] * 3)
+    first = maximize(_quad, box, n_initial=3, n_rounds=1, seed=5, objective_key="q", journal=tmp_path / "a.jsonl",
+                     progress=True)
+    err = capsys.readouterr()
+    assert "optimize" in err.err and err.out == ""
+    settings = search_settings(box[:, 0], box[:, 1], np.zeros((0, 3)), np.zeros(0), 3, 1, 1, 2.0, 5, "q")
+    j = Journal(tmp_path / "a.jsonl", kind="optimize", settings={"search": settings})
+    again = maximize(_quad, box, n_initial=3, n_rounds=1, seed=5, objective_key="q", journal=j)
+    assert again.resumed == 4 and again.fun == first.fun
+    other = Journal(tmp_path / "b.jsonl", kind="optimize", settings={"search": {**settings, "seed": 6}})
+    with pytest.raises(JournalMismatchError):
+        maximize(_quad, box, n_initial=3, n_rounds=1, seed=5, objective_key="q", journal=other)
