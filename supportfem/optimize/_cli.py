@@ -32,12 +32,12 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     "for the largest design score Q (eq. 8) over the postures, with p_max <= p_lim as a "
                     "constraint. Journalled: an interrupted run resumes where it stopped.")
     p.add_argument("--budget", default="24+30", metavar="N0+R",
-                   help="initial designs + search rounds (default 24+30)")
+                   help="initial designs + search rounds (default 24+30); every round evaluates --jobs designs")
     p.add_argument("--postures", default=",".join(_POSTURES), help="comma-separated postures (default all four)")
     p.add_argument("--aggregate", default="mean", choices=("mean", "worst"), help="Q over postures (default mean)")
     p.add_argument("--quick", action="store_true", help="coarse setting (belt elements 2.5 cm, torso 1 cm)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="designs evaluated in parallel per round (a process pool; default 1)")
+                   help="designs evaluated in parallel per round (a process pool, kriging-believer batches; default 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--xi", type=float, default=2.0, help="UCB exploration weight (default 2)")
     p.add_argument("--strategy", default="surrogate", choices=("surrogate", "random"),
