@@ -106,7 +106,18 @@ def _parser() -> argparse.ArgumentParser:
     from .report._cli import register as _register_display
 
     _register_display(sub)
+    _register_optimize(sub)
     return top
+
+
+def _register_optimize(sub: Any) -> None:
+    """``supportfem optimize`` (the opt extra); registered only when scikit-learn is importable."""
+    import importlib.util
+
+    if importlib.util.find_spec("sklearn") is not None:
+        from .optimize._cli import add_parser
+
+        add_parser(sub)
 
 
 class _BadInput(Exception):
@@ -351,6 +362,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _motion(args)
         if getattr(args, "run", None) is not None:
             return int(args.run(args))
+        if args.command == "optimize":
+            from .optimize._cli import BadOption, run
+
+            try:
+                return run(args)
+            except BadOption as exc:
+                raise _BadInput(str(exc)) from exc
         return _compare(args) if args.command == "compare" else _wear(args)
     except (_BadInput, InvalidInputError) as exc:
         print(f"supportfem {args.command}: error: {exc}", file=sys.stderr)
