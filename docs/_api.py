@@ -29,11 +29,12 @@ API_MODULES: list[tuple[str, str]] = [
     ("supportfem.cli", "The command-line interface"),
     ("supportfem.motion", "Belt motion through posture sequences"),
     ("supportfem.optimize", "Surrogate search of belt designs (the opt extra)"),
-    ("supportfem.report", "Reports of studies"),
+    ("supportfem.trajectories", "Force transfer trajectories: field lines of the major membrane tension"),
+    ("supportfem.report", "The display layer: HTML study reports and the design explorer (the report extra)"),
 ]
 
 #: optional modules that may be absent on a branch: a placeholder page is written instead.
-OPTIONAL = {"supportfem.motion", "supportfem.optimize", "supportfem.report"}
+OPTIONAL = {"supportfem.optimize", "supportfem.report"}
 
 
 def importable(name: str) -> ModuleType | None:
