@@ -150,12 +150,10 @@ def phong_foot(
     The foot is the point of the patch whose smooth normal line passes through ``x``: the three
     equations ``F(b1, b2, g) = S(b) + g n(b) − x = 0`` (``b0 = 1 − b1 − b2``) are solved by
     Newton's method with the exact 3×3 Jacobian ``[∂S/∂b1 + g ∂n/∂b1, ∂S/∂b2 + g ∂n/∂b2, n]``,
-    started from the flat closest point, until ``|F|`` reaches round-off. (Two fixed-point updates,
-    as before 0.3, left the foot of a point *inside* the body near a convex edge — soft-tissue
-    contact indents by millimetres — up to 4·10⁻⁴ of the edge length off, on the side of whichever
-    face the flat search returned: the normal jumped across the edge, e.g. by 5.5·10⁻⁵ in ``n_x``
-    across the torso's front midline, and Newton stalled there at 2·10⁻⁶ of the force scale. With
-    the exact foot, both faces of an edge give the same foot on it.) Feet are kept within
+    started from the flat closest point, until ``|F|`` reaches round-off. The exact foot makes the
+    smooth normal continuous across facet edges — both faces of an edge give the same foot on it —
+    also for points *inside* the body near a convex edge, where soft-tissue contact indents by
+    millimetres. Feet are kept within
     ``b ∈ [−0.5, 1.5]`` (the patch extrapolated past its face by half a face at most).
 
     Parameters

@@ -69,7 +69,7 @@ class WearingResult:
     donned_positions
         (n, 3) positions [m] when friction took over: the settled state of a held donning, else
         the start of the solve; ``positions − donned_positions`` is the belt's displacement since
-        donning. ``None`` for results saved before 0.2.
+        donning. ``None`` for result files saved without it.
     residual_history
         Residual norms [N], one per Newton iteration.
     node_regions

@@ -216,10 +216,7 @@ def solve_wearing(
         accepted once Newton stops improving on it (see
         :class:`~supportfem.solver.newton.NewtonOptions`); ``info["final_step"]`` then says
         ``"converged to accept_rtol"`` and ``info["final_residual"]`` records the relative
-        residual reached. (The smoothed torso's contact force had such a floor, ~1e-8–1e-7 N,
-        until the foot was taken on the patch that holds it: it depended on which face of an edge
-        the previous closest-point search had returned. None of the 16 default comparison solves
-        needs the fallback now.) At ``1e-6`` an imbalance of ~4e-6 N per node moves a nodal
+        residual reached. At ``1e-6`` an imbalance of ~4e-6 N per node moves a nodal
         contact force of ~0.1 N by ~4e-5 relative. ``accept_rtol = rtol`` turns the fallback off.
     intermediate_rtol
         Looser tolerance of the load steps before the last (they only lead the way).
@@ -233,16 +230,11 @@ def solve_wearing(
         each load step (default: a quarter of ``element_size``; ``inf`` = no limit); longer steps
         are re-solved with a larger shift (:attr:`~supportfem.solver.newton.NewtonOptions.max_step`).
         When the band is let go it slides along the body with most of its contact zone at the
-        Coulomb limit, a nearly free mode, and unlimited Newton steps ran along it for up to 20 cm
-        (13 element sizes): there the round-off asymmetry of a symmetric torso and belt grew from
-        10⁻¹¹ m to 4.6 mm, and the solve ended at a second, asymmetric equilibrium (both are stable:
-        the smallest eigenvalues of the frozen-limit Hessian, mass-weighted, are 1.6·10² and
-        2.2·10³). On the four standing solves of the comparison, h/4 keeps all four
-        mirror-symmetric to ≤ 5·10⁻¹⁰ of the peak pressure at 1.5 cm and 2.5 cm elements; h/2 lost
-        one of them (three-zone, 4.8 mm), and so did an area-weighted RMS of the nodal step in place
-        of its maximum (three of four). The re-solves of the Coulomb fixed point are not limited: on
-        them the radius only slowed a belt that must still slide (1 cm uniform/walking: > 400 s,
-        against 64.8 s limited on the first solve only and 166.0 s unlimited).
+        Coulomb limit, a nearly free mode; unlimited Newton steps can run along it for many element
+        sizes, where the round-off asymmetry of a symmetric torso and belt grows and the solve may end
+        at a second, asymmetric equilibrium. A quarter element keeps the standing solves of the
+        comparison mirror-symmetric (docs/comparison.md). The re-solves of the Coulomb fixed point
+        are not limited: there the radius would only slow a belt that must still slide.
     progress
         ``True``: a progress bar (tqdm, on stderr) of the load steps with the Newton iterations so
         far. A callable is called as ``progress("load step", info)`` after every load step.
