@@ -45,10 +45,11 @@ from .._validation import check_int, check_positive, check_real, fail
 from ..errors import ConvergenceError
 from ..geometry.pattern import Band, PatternMesh
 from ..geometry.trimesh import TriangulatedBody
-from ..materials.contact_law import NormalContactLaw, PenaltyContact
+from ..materials.contact_law import NormalContactLaw
 from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
 from .contact import ContactEvaluation, NodalContact
+from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .newton import NewtonOptions
@@ -206,7 +207,7 @@ class MotionState:
             raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
         if not isinstance(pattern, PatternMesh) or not pattern.closed:
             raise fail("band", "a closed band (a motion has no end conditions)", type(pattern).__name__)
-        law = PenaltyContact(100.0 * float(fabric.law.reference_modulus) / h**2, onset=1e-4 * h) \
+        law = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus)) \
             if contact is None else contact
         donned = solve_wearing(pattern, fabric, body, friction=friction, element_size=h, height=height,
                                elastic_field=elastic_field, contact=law, **wear_options)
