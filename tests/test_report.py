@@ -133,3 +133,21 @@ def test_core_never_imports_the_display_layer() -> None:
             "bad = [m for m in sys.modules if m.startswith(('plotly', 'dash', 'supportfem.report'))]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_report_of_a_motion_directory_as_the_motion_command_writes_it(tmp_path: Path) -> None:
+    from supportfem.motion import METRIC_COLUMNS
+
+    d = tmp_path / "walk"
+    for scheme, force in (("uniform", 4.8), ("gradient", 4.1)):
+        (d / scheme).mkdir(parents=True)
+        with (d / scheme / "metrics.csv").open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(METRIC_COLUMNS))
+            w.writeheader()
+            for k in range(4):
+                w.writerow({c: 0 for c in METRIC_COLUMNS} | {"frame": k, "time": 0.02 * k, "status": "converged",
+                                                             "support_force_N": force + 0.1 * k,
+                                                             "peak_pressure_kPa": 2.9})
+    html = write_report(d).read_text(encoding="utf-8")
+    assert "Motion: uniform/metrics.csv" in html and "Motion: gradient/metrics.csv" in html
+    assert "uniform (4 frames)" in html

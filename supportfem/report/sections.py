@@ -7,7 +7,8 @@ the directory holds none of its files. :data:`SECTION_BUILDERS` lists them in re
   ``<subject>_<posture>_<scheme>.npz`` and the posed bodies ``body_<posture>.vtu`` written by
   ``supportfem compare``: summary tables, the schemes side by side in 3-D on the body on one
   pressure scale, the flat patterns with zones, elastic level and tension trajectories;
-* ``motion`` — any ``*.csv`` with a time column (``time`` or ``time_s``), ``support_force_N``
+* ``motion`` — any ``*.csv`` (in the directory, or ``<scheme>/metrics.csv`` as ``supportfem motion``
+  writes them) with a time column (``time`` or ``time_s``), ``support_force_N``
   and ``peak_pressure_kPa`` (one row per frame; a ``scheme`` column gives one line per scheme):
   support and peak over time;
 * ``optimize`` — any ``*.csv`` or ``*.jsonl`` whose rows have ``round`` and ``score``: every
@@ -193,14 +194,16 @@ def build_motion(study_dir: Path, context: ReportContext) -> list[Section]:
     from .figures import series_figure
 
     out = []
-    for path in sorted(study_dir.glob("*.csv")):
+    # ``supportfem motion --out DIR`` writes DIR/<scheme>/metrics.csv; a user's own CSVs may sit in DIR
+    for path in sorted([*study_dir.glob("*.csv"), *study_dir.glob("*/metrics.csv")]):
         cols, rows = _read_csv(path)
         tcol = next((c for c in ("time", "time_s") if c in cols), None)
         if tcol is None or "support_force_N" not in cols or "peak_pressure_kPa" not in cols or not rows:
             continue
         groups: dict[str, list[dict[str, str]]] = {}
         for r in rows:
-            groups.setdefault(r.get("scheme", "") or path.stem, []).append(r)
+            default = path.parent.name if path.parent != study_dir else path.stem
+            groups.setdefault(r.get("scheme", "") or default, []).append(r)
         parts: list[Any] = []
         for name, rs in groups.items():
             t = [_num(r[tcol]) for r in rs]
@@ -214,7 +217,8 @@ def build_motion(study_dir: Path, context: ReportContext) -> list[Section]:
                                       ("peak_pressure_kPa", "peak pressure [kPa]"))]
             parts.append(html_table(stats, [("quantity", f"{name} ({len(rs)} frames)"), ("min", "min"),
                                             ("max", "max"), ("mean", "mean")], css="summary"))
-        out.append(Section(f"Motion: {path.name}", tuple(parts), f"motion-{path.stem}"))
+        where = path.relative_to(study_dir)
+        out.append(Section(f"Motion: {where}", tuple(parts), "motion-" + "-".join(where.with_suffix("").parts)))
     return out
 
 
