@@ -151,3 +151,22 @@ def test_report_of_a_motion_directory_as_the_motion_command_writes_it(tmp_path: 
     html = write_report(d).read_text(encoding="utf-8")
     assert "Motion: uniform/metrics.csv" in html and "Motion: gradient/metrics.csv" in html
     assert "uniform (4 frames)" in html
+
+
+def test_report_of_an_optimizer_directory_as_the_optimize_command_writes_it(tmp_path: Path) -> None:
+    pytest.importorskip("sklearn")
+    from supportfem.optimize import Evaluation
+    from supportfem.optimize._cli import write_csv
+
+    history = [Evaluation(x=np.array([0.1 * k, 0.2]), value=float("nan") if k == 1 else 0.3 + 0.1 * k,
+                          status="infeasible" if k == 1 else "ok", seconds=1.0, round=k // 2, index=k % 2,
+                          error="", info={"Q": 0.3 + 0.1 * k, "max_peak_kPa": 3.0})
+               for k in range(5)]
+    d = tmp_path / "opt"
+    d.mkdir()
+    path = write_csv(d / "evaluations.csv", ("prestretch", "dip_angle_deg"), history)
+    with path.open(encoding="utf-8") as fh:
+        header = next(csv.reader(fh))
+    assert len(header) == len(set(header)) and "Q_reported" in header  # no column twice
+    html = write_report(d).read_text(encoding="utf-8")
+    assert "Optimization: evaluations.csv" in html and "score by round (5 evaluations)" in html

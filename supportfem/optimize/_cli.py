@@ -120,10 +120,13 @@ def write_csv(path: Path, names: tuple[str, ...], history: Any) -> Path:
     """One row per evaluation: round, index, status, Q, seconds, the variables, then the reported metrics."""
     from ..journal import atomic_write
 
+    base = ("round", "index", "status", "Q", "seconds", *names)
     keys = sorted({k for e in history for k, v in e.info.items() if isinstance(v, (int, float))})
+    # a metric named like a column (the objective's own Q, before the pressure limit) gets a suffix
+    header = [f"{k}_reported" if k in base else k for k in keys]
     with atomic_write(path) as fh:
         w = csv.writer(fh)
-        w.writerow(["round", "index", "status", "Q", "seconds", *names, *keys, "error"])
+        w.writerow([*base, *header, "error"])
         for e in history:
             w.writerow([e.round, e.index, e.status, e.value, f"{e.seconds:.2f}", *e.x.tolist(),
                         *[e.info.get(k, "") for k in keys], e.error])

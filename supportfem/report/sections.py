@@ -11,7 +11,8 @@ the directory holds none of its files. :data:`SECTION_BUILDERS` lists them in re
   writes them) with a time column (``time`` or ``time_s``), ``support_force_N``
   and ``peak_pressure_kPa`` (one row per frame; a ``scheme`` column gives one line per scheme):
   support and peak over time;
-* ``optimize`` — any ``*.csv`` or ``*.jsonl`` whose rows have ``round`` and ``score``: every
+* ``optimize`` — any ``*.csv`` or ``*.jsonl`` whose rows have ``round`` and a score (``score``, ``Q`` or
+  ``value``): every
   evaluation's score by round with the best so far, and the best evaluations.
 """
 
@@ -242,12 +243,22 @@ def _evaluations(path: Path) -> list[dict[str, Any]]:
     return out
 
 
+_SCORE_KEYS = ("score", "Q", "value")
+"""Names of the score column of an optimizer's evaluation table or journal, in order of preference."""
+
+
 def build_optimize(study_dir: Path, context: ReportContext) -> list[Section]:
     """The optimizer's convergence: every evaluation's score by round, the best so far, the best designs."""
     go = None
-    out = []
-    for path in sorted([*study_dir.glob("*.csv"), *study_dir.glob("*.jsonl")]):
-        recs = [r for r in _evaluations(path) if "round" in r and "score" in r]
+    out: list[Section] = []
+    # the evaluation table first (``supportfem optimize`` writes evaluations.csv with a ``Q`` column and
+    # journal.jsonl with ``value``); a journal is shown only where no table of the same run was found
+    for path in [*sorted(study_dir.glob("*.csv")), *sorted(study_dir.glob("*.jsonl"))]:
+        if path.suffix == ".jsonl" and out:
+            continue
+        evaluations = _evaluations(path)
+        key = next((k for k in _SCORE_KEYS if evaluations and all(k in r for r in evaluations)), None)
+        recs = [{**r, "score": r[key]} for r in evaluations if "round" in r] if key is not None else []
         if not recs:
             continue
         if go is None:
@@ -264,7 +275,7 @@ def build_optimize(study_dir: Path, context: ReportContext) -> list[Section]:
         ])
         fig.update_layout(title={"text": f"{path.name}: score by round ({len(recs)} evaluations)"},
                           xaxis_title="round", yaxis_title="score (higher is better)", height=420)
-        top = sorted(recs, key=lambda r: -_num(r["score"]))[:5]
+        top = sorted(recs, key=lambda r: -_num(r["score"]) if np.isfinite(_num(r["score"])) else np.inf)[:5]
         keys = [k for k in top[0] if not isinstance(top[0][k], (dict, list))][:8]
         out.append(Section(f"Optimization: {path.name}", (
             fig, "<h3>Best evaluations</h3>", html_table(top, [(k, k) for k in keys], css="summary")),
