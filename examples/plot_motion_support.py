@@ -1,4 +1,5 @@
 """Support force of a belt through a motion
+=========================================
 
 A band is worn on a triangulated ellipsoid ("a trunk") that then leans forward and back by 10°
 in one second, 21 frames. Friction carries the belt with the body (its anchors live in the body's
