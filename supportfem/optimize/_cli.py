@@ -117,10 +117,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_csv(path: Path, names: tuple[str, ...], history: Any) -> Path:
-    """One row per evaluation: round, index, status, Q, seconds, the variables, then the reported metrics."""
+    """One row per evaluation: round, index, status, Q, seconds, the variables, then the reported metrics
+    (Q is blank for an infeasible design; its computed value stays in the journal's ``info``)."""
     from ..journal import atomic_write
 
-    keys = sorted({k for e in history for k, v in e.info.items() if isinstance(v, (int, float))})
+    keys = sorted({k for e in history for k, v in e.info.items() if isinstance(v, (int, float)) and k != "Q"})
     with atomic_write(path) as fh:
         w = csv.writer(fh)
         w.writerow(["round", "index", "status", "Q", "seconds", *names, *keys, "error"])
