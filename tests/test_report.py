@@ -167,6 +167,6 @@ def test_report_of_an_optimizer_directory_as_the_optimize_command_writes_it(tmp_
     path = write_csv(d / "evaluations.csv", ("prestretch", "dip_angle_deg"), history)
     with path.open(encoding="utf-8") as fh:
         header = next(csv.reader(fh))
-    assert len(header) == len(set(header)) and "Q_reported" in header  # no column twice
+    assert len(header) == len(set(header)) and "max_peak_kPa" in header  # no column twice
     html = write_report(d).read_text(encoding="utf-8")
     assert "Optimization: evaluations.csv" in html and "score by round (5 evaluations)" in html
