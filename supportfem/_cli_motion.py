@@ -14,6 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from .journal import atomic_write
+
 __all__ = ["SEQUENCES", "add_parser", "run"]
 
 SEQUENCES = ("walking", "turning", "sit_to_stand", "day")
@@ -89,7 +91,8 @@ def _figure(results: dict[str, Any], path: Path) -> None:
     ax2.set_xlabel("time [s]")
     ax1.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=120)
     plt.close(fig)
 
 

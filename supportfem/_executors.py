@@ -128,9 +128,15 @@ class StudyTask:
 
     @property
     def file_stem(self) -> str:
-        """File-name stem of this task's state files."""
-        raw = f"{self.subject}_{self.posture}_{self.scheme}"
-        return "".join(c if c.isalnum() or c in "-_." else "-" for c in raw)
+        """File-name stem of this task's state files (:func:`state_file_stem`)."""
+        return state_file_stem(self.subject, self.posture, self.scheme)
+
+
+def state_file_stem(subject: str, posture: str, scheme: str) -> str:
+    """``"<subject>_<posture>_<scheme>"`` with every character but letters, digits, ``-``, ``_`` and
+    ``.`` replaced by ``-``: the stem of a study task's state files (``.npz``, ``.vtu``)."""
+    raw = f"{subject}_{posture}_{scheme}"
+    return "".join(c if c.isalnum() or c in "-_." else "-" for c in raw)
 
 
 def _metrics(task: StudyTask, result: Any, body: Body, x0: Any) -> dict[str, float]:
@@ -218,8 +224,8 @@ def run_task(task: StudyTask) -> dict[str, Any]:
             worn = posed(task.posture_state)
         else:
             worn = body
-        kw = dict(task.solve_options)
-        kw.update(task.design.wear_kwargs(worn))
+        # the design says how it is worn; the caller's solve options (e.g. another contact law) win
+        kw = {**task.design.wear_kwargs(worn), **task.solve_options}
         result = task.solve(task.design.pattern, task.design.fabric, worn, **kw)
         rec["diagnostics"] = diagnostics(result)
         x0 = result.donned_positions if result.donned_positions is not None else _initial_positions(task, worn, kw)
@@ -254,23 +260,22 @@ def _watch_parent(parent: int) -> None:
     os._exit(1)  # the process that started this worker is gone: nobody will read the result
 
 
-def _die_with_parent() -> None:
-    """Worker initializer: end this process when its parent process ends (see the module docstring)."""
-    parent = os.getppid()
+def _die_with_parent(parent: int) -> None:
+    """Worker initializer: end this process when its parent process ``parent`` (the pid the pool was made in) ends."""
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no prctl: the watcher thread does it
             pass
-    if parent == 1:  # the parent died before this worker got here
+    if os.getppid() != parent:  # the parent died before this worker got here
         os._exit(1)
     threading.Thread(target=_watch_parent, args=(parent,), name="supportfem-parent-watch", daemon=True).start()
 
 
 def process_pool(max_workers: int) -> ProcessPoolExecutor:
     """A local :class:`ProcessPoolExecutor` whose workers end with the process that made it."""
-    return ProcessPoolExecutor(max_workers=max_workers, initializer=_die_with_parent)
+    return ProcessPoolExecutor(max_workers=max_workers, initializer=_die_with_parent, initargs=(os.getpid(),))
 
 
 def dask_executor(address: str, *, timeout: float = 30.0) -> tuple[Executor, Callable[[], None]]:

@@ -222,6 +222,17 @@ def _executor(args: argparse.Namespace) -> tuple[Any, Any]:
     return None, None
 
 
+def close_executor(executor: Any, closer: Any, *, interrupted: bool) -> None:
+    """Close the executor of a run. Interrupted (Ctrl-C, an error), a local process pool drops its
+    queued solves and is not waited for: what finished is in the journal, a rerun resumes."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    if interrupted and isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+    elif closer is not None:
+        closer()
+
+
 def _compare(args: argparse.Namespace) -> int:
     from .io import read_records, write_vtu
     from .journal import atomic_write
@@ -248,6 +259,7 @@ def _compare(args: argparse.Namespace) -> int:
     executor, closer = _executor(args)
     common: dict[str, Any] = {"element_size": s["element_size"], "friction": args.friction, "executor": executor,
                               "out_dir": out, "resume": not args.fresh, "progress": _progress(t0)}
+    interrupted = True
     try:
         if population:
             table = compare_population(args.population, seed=args.seed, fabric=args.fabric,
@@ -255,9 +267,9 @@ def _compare(args: argparse.Namespace) -> int:
                                        torso_resolution=s["resolution"], **common)
         else:
             table = compare_schemes(torso, designs, postures, save_states=("npz", "vtu"), **common)
+        interrupted = False
     finally:
-        if closer is not None:
-            closer()
+        close_executor(executor, closer, interrupted=interrupted)
     csv_path = table.save(out / "comparison.csv")
     report = table.format_convergence()
     with atomic_write(out / "convergence.txt") as fh:

@@ -335,6 +335,8 @@ def write_vtu(mesh: Any, path: str | Path) -> Path:
     tmp = target.with_name(f".{target.stem}.{os.getpid()}.{threading.get_ident()}.tmp.vtu")
     try:
         mesh.write(str(tmp), file_format="vtu")
+        with tmp.open("rb+") as fh:
+            os.fsync(fh.fileno())
         os.replace(tmp, target)
     except BaseException:
         tmp.unlink(missing_ok=True)

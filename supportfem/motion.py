@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._executors import support_target_mask
+from ._study_settings import describe, digest
 from ._validation import check_array, check_positive, check_real, fail
 from .errors import ConvergenceError
 from .geometry.pattern import Band, PatternMesh
@@ -30,6 +30,7 @@ from .journal import Journal
 from .materials.contact_law import NormalContactLaw
 from .materials.fabric import Fabric
 from .metrics.comfort import DEFAULT, ComfortParameters, frame_metrics, sequence_comfort
+from .metrics.support import support_target_mask
 from .solver.motion import MotionOptions, MotionState
 from .solver.result import WearingResult
 from .solver.wearing import ElasticFieldLike, PatternLike
@@ -285,11 +286,12 @@ def solve_motion(
 
         settings = {
             "times": _sha(t), "bodies": _sha(*[b.vertices for b in body_list], body_list[0].triangles),
-            "band": _sha(repr(band)), "fabric": _sha(repr(fabric)), "friction": friction, "element_size": h,
-            "height": float(height), "elastic_field": _sha(repr(elastic_field)), "contact": repr(contact),
+            # digests of the objects' data (a repr may hold a memory address or round the data)
+            "band": digest(band), "fabric": digest(fabric), "friction": friction, "element_size": h,
+            "height": float(height), "elastic_field": digest(elastic_field), "contact": describe(contact),
             "options": asdict(options) if options is not None else None,
-            "wear_options": {k: repr(v) for k, v in sorted(wear_options.items())},
-            "support_mask": None if mask is None else _sha(mask), "body_load": load, "params": repr(params),
+            "wear_options": {k: digest(v) for k, v in sorted(wear_options.items())},
+            "support_mask": None if mask is None else _sha(mask), "body_load": load, "params": describe(params),
         }
         store = StateStore(Journal(journal, kind="motion", settings=settings, fresh=fresh))
 
@@ -310,6 +312,9 @@ def solve_motion(
     else:
         table.add(donned, body_list[0], 0, float(t[0]), labels[0])
     status = "completed"
+    if frames[-1].status == "sliding":  # a resumed run that had lost its static equilibrium stays ended
+        status = "sliding"
+        start = len(t)
     bar = None
     if progress:
         from tqdm import tqdm  # type: ignore[import-untyped]

@@ -44,6 +44,7 @@ from ._executors import (
     make_runner,
     process_pool,
     run_task,
+    state_file_stem,
     support_target_mask,
 )
 from ._study_settings import TORSO_FIELDS, open_study_journal, study_settings
@@ -69,6 +70,7 @@ __all__ = [
     "default_designs",
     "process_pool",
     "run_task",
+    "state_file_stem",
     "support_target_mask",
 ]
 

@@ -317,7 +317,7 @@ class BeltObjective:
         bad = [r for r in rows if r["status"] != "converged"]
         if bad:
             raise Infeasible(f"{bad[0]['posture']}: the belt does not hold ({bad[0]['status']})", info=info)
-        if info["max_peak_kPa"] > 1e-3 * self.p_lim:
+        if not info["max_peak_kPa"] <= 1e-3 * self.p_lim:  # NaN (a peak not reported): not shown to be within
             raise Infeasible(f"peak pressure {info['max_peak_kPa']:.3g} kPa above p_lim = {1e-3 * self.p_lim:.3g} kPa",
                              info=info)
         return value, info
@@ -335,6 +335,7 @@ def _summary(rows: Sequence[Mapping[str, Any]], peak_key: str) -> dict[str, Any]
         for k in _REPORTED:
             if k in r:
                 info[f"{tag}/{k}"] = float(r[k])
-    info["max_peak_kPa"] = max(float(r.get(peak_key, np.nan)) for r in rows)
+    peaks = [float(r.get(peak_key, np.nan)) for r in rows]
+    info["max_peak_kPa"] = float(np.max(peaks)) if np.all(np.isfinite(peaks)) else float("nan")
     info["mean_support_N"] = float(np.mean([float(r.get("support_force_N", np.nan)) for r in rows]))
     return info

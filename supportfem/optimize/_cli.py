@@ -83,18 +83,19 @@ def run(args: argparse.Namespace) -> int:
         journal.unlink()
     A, b = space.constraints()
     t0 = time.perf_counter()
-    executor = None
-    if args.jobs > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    from ..cli import close_executor
+    from ..study import process_pool
 
-        executor = ProcessPoolExecutor(max_workers=args.jobs)
+    executor = process_pool(args.jobs) if args.jobs > 1 else None
+    interrupted = True
     try:
         result = maximize(objective, space.bounds(), A_ub=A, b_ub=b, n_initial=n0, n_rounds=nr, xi=args.xi,
                           batch_size=args.jobs, executor=executor, journal=journal, seed=args.seed,
                           progress=not args.no_progress, strategy=args.strategy)
+        interrupted = False
     finally:
         if executor is not None:
-            executor.shutdown()
+            close_executor(executor, executor.shutdown, interrupted=interrupted)
     write_csv(out / "evaluations.csv", space.names, result.history)
     best: dict[str, Any] = {"Q": result.fun, "variables": dict(zip(space.names, result.x.tolist(), strict=True)),
                             "message": result.message, "best_per_round": result.best_per_round.tolist()}
@@ -132,6 +133,8 @@ def write_csv(path: Path, names: tuple[str, ...], history: Any) -> Path:
 
 
 def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
+    from ..journal import atomic_write
+
     try:
         import matplotlib
 
@@ -150,7 +153,8 @@ def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
     ax.set_ylabel("best Q so far")
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=110)
+    with atomic_write(out / "convergence.png", "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
     if not result.success:
         return 1
     from ..geometry.torso import PregnantTorso
@@ -172,7 +176,8 @@ def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
     ax.set_ylabel("v [m]")
     ax.set_title("best design: elastic field on the flat pattern")
     fig.tight_layout()
-    fig.savefig(out / "best_field.png", dpi=110)
+    with atomic_write(out / "best_field.png", "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
     n = 2
     for posture in objective.postures:
         body = torso.posed(posture)

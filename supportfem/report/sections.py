@@ -30,7 +30,9 @@ from typing import Any
 import numpy as np
 
 from ..io import SUMMARY_METRICS, ComparisonTable
+from ..journal import read_journal_records
 from ..solver.result import WearingResult
+from ..study import state_file_stem
 
 __all__ = ["SECTION_BUILDERS", "ReportContext", "Section", "build_compare", "build_motion", "build_optimize",
            "html_table"]
@@ -139,7 +141,7 @@ def build_compare(study_dir: Path, context: ReportContext) -> list[Section]:
     for row in table.wide():
         if row["status"] == "failed":
             continue
-        npz = study_dir / f"{row['subject']}_{row['posture']}_{row['scheme']}.npz"
+        npz = study_dir / f"{state_file_stem(row['subject'], row['posture'], row['scheme'])}.npz"
         if npz.exists():
             states.setdefault(row["posture"], {})[row["scheme"]] = WearingResult.load(npz)
     if not states:
@@ -228,19 +230,10 @@ def _evaluations(path: Path) -> list[dict[str, Any]]:
     if path.suffix == ".csv":
         _, rows = _read_csv(path)
         return [dict(r) for r in rows]
-    out = []
     try:
-        with path.open(encoding="utf-8") as fh:
-            for line in fh:
-                try:
-                    rec = json.loads(line)
-                except json.JSONDecodeError:
-                    continue
-                if isinstance(rec, dict) and "supportfem_journal" not in rec:
-                    out.append(rec)
-    except OSError:
+        return read_journal_records(path)
+    except (OSError, UnicodeDecodeError):
         return []
-    return out
 
 
 _SCORE_KEYS = ("score", "Q", "value")
