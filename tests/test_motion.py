@@ -298,3 +298,19 @@ def test_a_frame_that_cannot_be_solved_names_frame_and_time(monkeypatch: pytest.
     partial = info.value.partial_result  # type: ignore[attr-defined]
     assert len(partial.frames) == 3 and partial.status == "failed"
     assert all(f.status == "converged" for f in partial.frames)
+
+
+def test_the_motion_journal_key_of_a_design_is_the_same_in_every_process() -> None:
+    """The key is built from the data of the band, fabric and field, never from a repr holding a memory address:
+    a rerun of ``supportfem motion`` in a new process must find its journal's settings equal."""
+    import subprocess
+    import sys
+
+    code = ("import supportfem as sf\n"
+            "from supportfem._study_settings import digest\n"
+            "from supportfem.study import default_designs\n"
+            "d = default_designs(sf.PregnantTorso(30, 1.63, 65, resolution=0.02))['gradient']\n"
+            "print(digest(d.solver_field), digest(d.fabric), digest(d.pattern))\n")
+    runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)}
+    assert len(runs) == 1 and len(runs.pop().split()) == 3

@@ -374,3 +374,44 @@ def test_a_fabric_of_the_same_name_with_other_curve_data_is_another_study(tmp_pa
         run(torso, design(1.01), out_dir=tmp_path, postures=("standing",))
     assert any(d.startswith("designs.uniform.fabric_digest") for d in info.value.differences)
     assert not any(d.startswith("designs.uniform.fabric:") for d in info.value.differences)  # same name
+
+
+SEEN: list[dict[str, Any]] = []
+
+
+def recording_solve(pattern: Any, fabric: Any, body: Any, **kw: Any) -> WearingResult:
+    """:func:`fake_solve` that records the keyword arguments it was given."""
+    SEEN.append(dict(kw))
+    kw.pop("contact", None)
+    return fake_solve(pattern, fabric, body, **kw)
+
+
+def test_the_callers_solve_options_win_over_the_designs(torso: PregnantTorso, designs: dict[str, Any]) -> None:
+    from supportfem import SoftTissueContact
+
+    law = SoftTissueContact(default_thickness=0.02)
+    SEEN.clear()
+    compare_schemes(torso, {"uniform": designs["uniform"]}, ("standing",), element_size=0.03,
+                    executor="serial", solve=recording_solve, solve_options={"contact": law})
+    assert len(SEEN) == 1 and SEEN[0]["contact"] == law  # not the design's default tissue
+    SEEN.clear()
+    compare_schemes(torso, {"uniform": designs["uniform"]}, ("standing",), element_size=0.03,
+                    executor="serial", solve=recording_solve)
+    assert SEEN[0]["contact"] == torso.tissue
+
+
+def test_an_interrupted_run_drops_the_queued_solves_of_its_pool() -> None:
+    import time
+    from concurrent.futures import ProcessPoolExecutor
+
+    from supportfem.cli import close_executor
+
+    pool = ProcessPoolExecutor(max_workers=1)
+    futures = [pool.submit(time.sleep, 2.0) for _ in range(8)]
+    close_executor(pool, pool.shutdown, interrupted=True)
+    for _ in range(600):  # the pool's manager thread cancels the queued ones (bounded wait, not a timing test)
+        if sum(f.cancelled() for f in futures) >= 5:
+            break
+        time.sleep(0.05)
+    # one solve runs and at most two more are handed to the worker's queue: the other five never start
+    assert sum(f.cancelled() for f in futures) >= 5
