@@ -23,12 +23,12 @@ import numpy as np
 from ._validation import check_positive, fail
 from .errors import MissingDependencyError
 from .journal import atomic_write
+from .metrics.pressure import MMHG
 from .solver.result import WearingResult
 from .trajectories import unwrapped_triangles, zone_boundary_segments
 
 __all__ = ["peak_title", "pressure_map_body", "pressure_map_pattern", "save_pressure_maps"]
 
-_MMHG = 133.322387415
 _BODY_GREY = np.array([0.80, 0.78, 0.76])
 
 
@@ -63,7 +63,7 @@ def peak_title(result: WearingResult, title: str = "") -> str:
     peak = float(p.max()) if p.size else 0.0
     inside = p[res.in_contact]
     mean = float(inside.mean()) if inside.size else 0.0
-    line = (f"peak {peak:.2f} kPa ({peak * 1e3 / _MMHG:.1f} mmHg), mean in contact {mean:.2f} kPa"
+    line = (f"peak {peak:.2f} kPa ({peak * 1e3 / MMHG:.1f} mmHg), mean in contact {mean:.2f} kPa"
             + ("" if res.converged else f" — status: {res.status}"))
     return f"{title}\n{line}" if title else line
 

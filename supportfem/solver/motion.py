@@ -55,7 +55,7 @@ from .linsolve import get_linear_solver
 from .newton import NewtonOptions
 from .result import WearingResult
 from .steps import WearingProblem, coulomb_fixed_point
-from .wearing import ElasticFieldLike, PatternLike, solve_wearing
+from .wearing import ElasticFieldLike, PatternLike, element_levels, pattern_mesh, solve_wearing
 
 __all__ = ["MotionOptions", "MotionState", "material_coordinates", "material_points"]
 
@@ -199,22 +199,14 @@ class MotionState:
                 raise fail(key, "None for a motion (closed bands on the body's own stick stiffness)",
                            type(wear_options[key]).__name__)
         h = check_positive(element_size, "element_size")
-        if isinstance(band, PatternMesh):
-            pattern = band
-        elif hasattr(band, "mesh"):
-            pattern = band.mesh(h)
-        else:
-            raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
-        if not isinstance(pattern, PatternMesh) or not pattern.closed:
+        pattern = pattern_mesh(band, h)
+        if not pattern.closed:
             raise fail("band", "a closed band (a motion has no end conditions)", type(pattern).__name__)
         law = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus)) \
             if contact is None else contact
         donned = solve_wearing(pattern, fabric, body, friction=friction, element_size=h, height=height,
                                elastic_field=elastic_field, contact=law, **wear_options)
-        level = None
-        if elastic_field is not None:
-            m = pattern.mesh
-            level = np.asarray(elastic_field.evaluate(m.p[:, m.t].mean(axis=1).T), dtype=float)
+        level = element_levels(pattern, elastic_field)
         if options is None:
             keys = ("rtol", "accept_rtol", "max_iterations", "coulomb_rtol", "max_bisections", "trust_radius",
                     "slide_fraction")

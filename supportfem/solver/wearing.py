@@ -110,6 +110,37 @@ def _end_tangent(x0: FloatArray, pattern: PatternMesh, nodes: NDArray[np.int64],
     return np.asarray(d / np.linalg.norm(d))
 
 
+def pattern_mesh(band: Band | PatternMesh | PatternLike, element_size: float) -> PatternMesh:
+    """The meshed pattern of ``band``: a :class:`PatternMesh` as it is, else ``band.mesh(element_size)``."""
+    if isinstance(band, PatternMesh):
+        return band
+    if not hasattr(band, "mesh"):
+        raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
+    pattern = band.mesh(element_size)
+    if not isinstance(pattern, PatternMesh):
+        raise fail("band", "an object whose mesh(element_size) returns a PatternMesh", type(pattern).__name__)
+    return pattern
+
+
+def element_levels(pattern: PatternMesh, elastic_field: ElasticFieldLike | None) -> FloatArray | None:
+    """(n_elements,) levels of ``elastic_field`` at the element centroids, or ``None`` without a field.
+
+    Raises :class:`InvalidInputError` for a field without ``evaluate`` or with a level that is not
+    finite and positive on every element.
+    """
+    if elastic_field is None:
+        return None
+    if not callable(getattr(elastic_field, "evaluate", None)):
+        raise fail("elastic_field", "an ElasticField (an object with evaluate(uv))", type(elastic_field).__name__)
+    m = pattern.mesh
+    centroids = m.p[:, m.t].mean(axis=1).T
+    level = np.asarray(elastic_field.evaluate(centroids), dtype=float)
+    if level.shape != (m.nelements,) or not np.all(np.isfinite(level)) or np.any(level <= 0.0):
+        bad = int(np.argmin(level)) if level.shape == (m.nelements,) else -1
+        raise fail("elastic_field", "a field with finite levels > 0 on every element", f"level {level.ravel()[bad]:g}")
+    return level
+
+
 def solve_wearing(
     band: Band | PatternMesh | PatternLike,
     fabric: Fabric,
@@ -287,30 +318,13 @@ def solve_wearing(
     up = up / np.linalg.norm(up)
     if not cont or abs(cont[-1] - 1.0) > 1e-12:
         raise fail("continuation", "a sequence of positive factors ending with 1", continuation)
-    if isinstance(band, PatternMesh):
-        pattern = band
-    elif hasattr(band, "mesh"):
-        pattern = band.mesh(h)
-        if not isinstance(pattern, PatternMesh):
-            raise fail("band", "an object whose mesh(element_size) returns a PatternMesh", type(pattern).__name__)
-    else:
-        raise fail("band", "a Band, a belt pattern or a PatternMesh", type(band).__name__)
+    pattern = pattern_mesh(band, h)
     solve = get_linear_solver(linear_solver)
     report = progress_reporter(progress)
 
-    level = None
-    if elastic_field is not None and not callable(getattr(elastic_field, "evaluate", None)):
-        raise fail("elastic_field", "an ElasticField (an object with evaluate(uv))", type(elastic_field).__name__)
     if contact is not None and not isinstance(contact, NormalContactLaw):
         raise fail("contact", "a NormalContactLaw (PenaltyContact, SoftTissueContact, ...)", type(contact).__name__)
-    if elastic_field is not None:
-        m = pattern.mesh
-        centroids = m.p[:, m.t].mean(axis=1).T
-        level = np.asarray(elastic_field.evaluate(centroids), dtype=float)
-        if level.shape != (m.nelements,) or not np.all(np.isfinite(level)) or np.any(level <= 0.0):
-            bad = int(np.argmin(level)) if level.shape == (m.nelements,) else -1
-            raise fail("elastic_field", "a field with finite levels > 0 on every element",
-                       f"level {level.ravel()[bad]:g}")
+    level = element_levels(pattern, elastic_field)
     kernel = MembraneKernel(pattern, fabric.law, level)
     n = kernel.n_nodes
 
