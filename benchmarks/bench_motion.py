@@ -18,9 +18,9 @@ import numpy as np
 
 def main() -> None:
     import supportfem as sf
+    from supportfem.bodies.posture import PostureSequence
+    from supportfem.bodies.sequences import day_sequence
     from supportfem.cli import _DEFAULT, QUICK
-    from supportfem.geometry.posture import PostureSequence
-    from supportfem.geometry.sequences import day_sequence
     from supportfem.motion import design_motion
     from supportfem.study import default_designs
 

@@ -13,7 +13,7 @@ each without and with the warm start ``hint=faces of the previous call``, the la
 distance error against brute force (every triangle) on a subset of the points (cold and
 hinted), and the first cold and first hinted ``closest_facets`` call on a fresh index of the
 same mesh (the local certificate caches per-face clearances lazily, a bounded number per call,
-so the first calls of a sequence cost more; see :mod:`supportfem.geometry._certify`). The
+so the first calls of a sequence cost more; see :mod:`supportfem.query._certify`). The
 medians are taken after warm-up hinted calls that fill the cache (their count and time are
 printed), i.e. they are the per-iteration cost of a Newton sequence once started.
 
@@ -28,8 +28,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from supportfem.geometry._closest import point_triangle
-from supportfem.geometry.trimesh import TriangulatedBody
+from supportfem.bodies.triangulated import TriangulatedBody
+from supportfem.query._closest import point_triangle
 
 
 def _median_ms(fn: Callable[[], object], repeat: int) -> float:

@@ -54,7 +54,7 @@ def run_case(n_triangles: int, solver: str) -> dict[str, float]:
     wearing.get_linear_solver = get_timed  # type: ignore[assignment]
 
     a, b = 0.17, 0.13
-    length = sf.geometry.ellipse_perimeter(a, b) / 1.2
+    length = sf.bodies.ellipse_perimeter(a, b) / 1.2
     width = 0.10
     h = float(np.sqrt(2 * length * width / n_triangles))
     curve = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])

@@ -155,7 +155,7 @@ def _version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from supportfem.geometry import sample_population
+    from supportfem.bodies import sample_population
     from supportfem.study import compare_population, dask_executor, process_pool
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -69,7 +69,7 @@ def laplace_circle() -> list[tuple[str, str, str, str, float, bool, str]]:
 def laplace_ellipse() -> list[tuple[str, str, str, str, float, bool, str]]:
     a, b = 0.17, 0.13
     body = sf.EllipticCylinder(a=a, b=b)
-    res = sf.solve_wearing(sf.Band(length=sf.geometry.ellipse_perimeter(a, b) / 1.2, width=0.10), FABRIC, body,
+    res = sf.solve_wearing(sf.Band(length=sf.bodies.ellipse_perimeter(a, b) / 1.2, width=0.10), FABRIC, body,
                            friction=0.0, element_size=0.004)
     ratio = res.pressure / (body.curvature(res.body_points) * laplace_tension(FABRIC, 1.2))
     err = float(np.max(np.abs(ratio - 1.0)))

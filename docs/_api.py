@@ -17,12 +17,13 @@ from types import ModuleType
 #: (module, one-line description); the order is the reading order of the reference.
 API_MODULES: list[tuple[str, str]] = [
     ("supportfem.materials", "Tensile curves, compression-free membrane laws, contact and tissue laws, fabrics"),
-    ("supportfem.geometry", "Analytic and triangulated bodies, the pregnant torso, postures, scans, patterns"),
+    ("supportfem.bodies", "Analytic and triangulated bodies, the pregnant torso, postures, scans, populations"),
+    ("supportfem.design", "Belt patterns and meshes, zones, placement, designs, reference schemes, manufacturing limits"),
     ("supportfem.solver", "The membrane–contact Newton solver"),
     ("supportfem.metrics", "Pressure, support and comfort metrics"),
-    ("supportfem.design", "Belt designs, the four reference schemes, manufacturing limits"),
-    ("supportfem.study", "Comparing designs over bodies and postures"),
-    ("supportfem.io", "Result tables, run logs"),
+    ("supportfem.study", "Comparing designs over bodies and postures: tasks, executors, journals"),
+    ("supportfem.io", "Result tables, VTU meshes, and the readers and writers of scans and tensile records"),
+    ("supportfem.query", "The closest-point query engine of triangle meshes"),
     ("supportfem.journal", "Run journals keyed by their settings"),
     ("supportfem.plot", "Pressure maps (matplotlib, the plot extra)"),
     ("supportfem.errors", "The exception and warning hierarchy"),

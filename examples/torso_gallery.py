@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from supportfem.geometry.posture import POSTURES
-from supportfem.geometry.torso import PregnantTorso
-from supportfem.geometry.trimesh import TriangulatedBody
+from supportfem.bodies.posture import POSTURES
+from supportfem.bodies.torso import PregnantTorso
+from supportfem.bodies.triangulated import TriangulatedBody
 
 WEEKS = (24, 30, 36)
 VIEWS = ((8.0, 0.0, "side"), (18.0, 50.0, "three-quarter"))

@@ -31,7 +31,7 @@ def main(*, a: float = 0.17, b: float = 0.13, prestretch: float = 0.2, element_s
     curve = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
     fabric = sf.Fabric.isotropic(curve, poisson=0.3)
     body = sf.EllipticCylinder(a=a, b=b)
-    girth = sf.geometry.ellipse_perimeter(a, b)
+    girth = sf.bodies.ellipse_perimeter(a, b)
     band = sf.Band(length=girth / (1.0 + prestretch), width=0.10)
     res = sf.solve_wearing(band, fabric, body, friction=0.0, element_size=element_size)
     tension = float(fabric.law.uniaxial_tension(1.0 + prestretch))  # type: ignore[attr-defined]

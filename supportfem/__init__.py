@@ -1,20 +1,49 @@
 """supportfem: maternity support belts as compression-free membranes in contact with a pregnant body.
 
-The package is a set of small typed modules (see the README for the map):
+The package is a set of small typed modules, one folder per layer:
 
 * :mod:`supportfem.materials` — tensile curves, compression-free membrane laws, contact and
   soft-tissue laws, graded elastic fields, the fabric library;
-* :mod:`supportfem.geometry` — analytic and triangulated bodies, the parametric pregnant torso,
-  postures, scans, belt patterns;
+* :mod:`supportfem.query` — the closest-point query engine of triangle meshes (internal);
+* :mod:`supportfem.bodies` — analytic and triangulated bodies, the parametric pregnant torso,
+  postures, scans, sampled populations;
+* :mod:`supportfem.design` — the belt pattern and its mesh, design zones, placement, belt designs,
+  the four reference schemes, manufacturing limits;
 * :mod:`supportfem.solver` — the membrane–contact Newton solver (:func:`solve_wearing`);
 * :mod:`supportfem.metrics` — pressure, support and comfort metrics;
-* :mod:`supportfem.design` — belt designs and the four reference schemes.
+* :mod:`supportfem.study`, :mod:`supportfem.io` — comparisons over bodies and postures, tables and files.
+
+The layers and what flows between them are drawn in ``docs/architecture.md``.
 
 Importing the package has no side effects: nothing is printed, no global state is changed.
 """
 
 from ._version import __version__
-from .design import BeltDesign, ManufacturingLimits, manufacturing_complexity, reference_schemes
+from .bodies import (
+    Body,
+    Cone,
+    Cylinder,
+    EllipticCylinder,
+    PostureSequence,
+    PostureState,
+    PregnantTorso,
+    SurfaceQuery,
+    TriangulatedBody,
+    posture_state,
+    read_body,
+    sample_population,
+    write_body,
+)
+from .design import (
+    Band,
+    BeltDesign,
+    BeltPattern,
+    ManufacturingLimits,
+    PatternMesh,
+    Placement,
+    manufacturing_complexity,
+    reference_schemes,
+)
 from .errors import (
     ConvergenceError,
     ExtrapolationWarning,
@@ -26,25 +55,6 @@ from .errors import (
     SupportFemError,
     SupportFemWarning,
     UnknownNameError,
-)
-from .geometry import (
-    Band,
-    BeltPattern,
-    Body,
-    Cone,
-    Cylinder,
-    EllipticCylinder,
-    PatternMesh,
-    Placement,
-    PostureSequence,
-    PostureState,
-    PregnantTorso,
-    SurfaceQuery,
-    TriangulatedBody,
-    posture_state,
-    read_body,
-    sample_population,
-    write_body,
 )
 from .journal import Journal
 from .materials import (

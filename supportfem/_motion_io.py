@@ -13,7 +13,7 @@ from .journal import Journal, atomic_write
 from .solver.result import WearingResult
 
 if TYPE_CHECKING:
-    from .geometry.trimesh import TriangulatedBody
+    from .bodies.triangulated import TriangulatedBody
     from .motion import MotionResult
     from .solver.motion import MotionState
 

@@ -144,8 +144,8 @@ def _check_fabric(args: argparse.Namespace) -> None:
 
 
 def _torso_and_designs(args: argparse.Namespace, res: float) -> tuple[Any, dict[str, Any]]:
-    from .geometry.torso import PregnantTorso
-    from .study import default_designs
+    from .bodies.torso import PregnantTorso
+    from .study.compare import default_designs
 
     _check_fabric(args)
     torso = PregnantTorso(args.week, args.height, args.mass, resolution=res)
@@ -209,13 +209,13 @@ def _executor(args: argparse.Namespace) -> tuple[Any, Any]:
         if args.jobs is not None:
             raise _BadInput(f"--jobs and --scheduler exclude each other (the cluster has its workers). "
                             f"Got --jobs {args.jobs}.")
-        from .study import dask_executor
+        from .study.compare import dask_executor
 
         return dask_executor(args.scheduler)
     if args.jobs == 1:
         return "serial", None
     if args.jobs is not None:
-        from .study import process_pool
+        from .study.compare import process_pool
 
         pool = process_pool(args.jobs)
         return pool, pool.shutdown
@@ -234,9 +234,9 @@ def close_executor(executor: Any, closer: Any, *, interrupted: bool) -> None:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from .io import read_records, write_vtu
+    from .io.tables import read_records, write_vtu
     from .journal import atomic_write
-    from .study import compare_population, compare_schemes
+    from .study.compare import compare_population, compare_schemes
 
     s = _settings(args)
     postures = [p.strip() for p in args.postures.split(",") if p.strip()]
@@ -349,7 +349,7 @@ def _wear(args: argparse.Namespace) -> int:
         if args.save.endswith(".npz"):
             result.save(args.save)
         else:
-            from .io import write_vtu
+            from .io.tables import write_vtu
 
             write_vtu(result.to_meshio(), args.save)
         print(f"wrote {args.save}")

@@ -21,11 +21,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._study_settings import describe, digest
 from ._validation import check_array, check_positive, check_real, fail
+from .bodies.triangulated import TriangulatedBody
+from .design.mesh import Band, PatternMesh
 from .errors import ConvergenceError
-from .geometry.pattern import Band, PatternMesh
-from .geometry.trimesh import TriangulatedBody
 from .journal import Journal
 from .materials.contact_law import NormalContactLaw
 from .materials.fabric import Fabric
@@ -34,6 +33,7 @@ from .metrics.support import support_target_mask
 from .solver.motion import MotionOptions, MotionState
 from .solver.result import WearingResult
 from .solver.wearing import ElasticFieldLike, PatternLike
+from .study.settings import describe, digest
 
 __all__ = ["METRIC_COLUMNS", "MotionResult", "design_motion", "solve_motion"]
 
@@ -377,9 +377,9 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     from ``torso.abdominal_load``, the phases from ``sequence.phase_labels()`` where the sequence
     has them. ``kwargs`` go to :func:`solve_motion` (``element_size``, ``friction``, ``journal``, ...).
     """
+    from .bodies.posture import PostureSequence
+    from .bodies.torso import PregnantTorso
     from .design import BeltDesign
-    from .geometry.posture import PostureSequence
-    from .geometry.torso import PregnantTorso
 
     if not isinstance(design, BeltDesign):
         raise fail("design", "a BeltDesign", type(design).__name__)

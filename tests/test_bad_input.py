@@ -93,7 +93,7 @@ def test_wrong_types() -> None:
 
 # ---------------------------------------------------------------------------- guards (issue 13, item 5)
 def test_mesh_size_is_checked_before_meshing() -> None:
-    from supportfem.geometry.pattern import MAX_PATTERN_ELEMENTS
+    from supportfem.design.mesh import MAX_PATTERN_ELEMENTS
 
     band = sf.Band(length=0.85, width=0.10)
     with pytest.raises(sf.InvalidInputError, match="'element_size'") as info:
@@ -117,7 +117,7 @@ def test_mesh_size_guard_reaches_solve_wearing() -> None:
 
 
 def test_mesh_size_limit_keeps_the_fine_meshes() -> None:
-    from supportfem.geometry.pattern import MAX_PATTERN_ELEMENTS
+    from supportfem.design.mesh import MAX_PATTERN_ELEMENTS
 
     # the finest mesh of the verification report (2 mm) stays well inside the limit
     assert sf.Band(length=0.85, width=0.15).mesh(0.002).mesh.nelements < MAX_PATTERN_ELEMENTS / 5

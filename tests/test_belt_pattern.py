@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from supportfem.design.mesh import PatternMesh
+from supportfem.design.pattern import BeltPattern, Placement, pattern_length_for
 from supportfem.errors import InvalidInputError
-from supportfem.geometry.belt_pattern import BeltPattern, Placement, pattern_length_for
-from supportfem.geometry.pattern import PatternMesh
 
 
 def _triangle_areas(pm: PatternMesh) -> np.ndarray:

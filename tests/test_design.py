@@ -18,8 +18,8 @@ from supportfem.design import (
     three_zone_scheme,
     uniform_scheme,
 )
+from supportfem.design.pattern import BeltPattern, Placement
 from supportfem.errors import InvalidInputError
-from supportfem.geometry.belt_pattern import BeltPattern, Placement
 from supportfem.materials import Fabric, TensileCurve
 from supportfem.materials.elastic_field import ElasticField
 

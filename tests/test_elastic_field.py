@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from supportfem import InvalidInputError
-from supportfem.geometry import Band
+from supportfem.design import Band
 from supportfem.materials import ElasticField, GradedFabricLaw, IsotropicCurveLaw, TensileCurve
 
 L, W = 1.0, 0.12

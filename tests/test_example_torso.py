@@ -9,7 +9,7 @@ from types import ModuleType
 
 import pytest
 
-from supportfem.geometry import growth
+from supportfem.bodies import growth
 
 pytest.importorskip("matplotlib")
 

@@ -16,7 +16,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import supportfem as sf
-from supportfem.geometry.belt_pattern import pattern_length_for
+from supportfem.design.pattern import pattern_length_for
 
 CURVE = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
 SOFT = sf.TensileCurve(strain=[0.0, 0.2, 0.4, 0.6], force_per_width=[0.0, 20.0, 50.0, 100.0])

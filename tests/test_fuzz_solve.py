@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import supportfem as sf
-from supportfem.geometry.pattern import MAX_PATTERN_ELEMENTS
+from supportfem.design.mesh import MAX_PATTERN_ELEMENTS
 
 CURVE = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
 FABRIC = sf.Fabric.isotropic(CURVE, poisson=0.3)

@@ -1,4 +1,4 @@
-"""Growth rules of the pregnant body (supportfem.geometry.growth)."""
+"""Growth rules of the pregnant body (supportfem.bodies.growth)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from supportfem.bodies import growth
 from supportfem.errors import InvalidInputError
-from supportfem.geometry import growth
 
 # Hytten & Leitch (1971) components of weight gain [g] at 10, 20, 30, 40 weeks.
 HYTTEN = {

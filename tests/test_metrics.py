@@ -8,8 +8,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+from supportfem.bodies import Cone, Cylinder
 from supportfem.errors import InvalidInputError
-from supportfem.geometry import Cone, Cylinder
 from supportfem.metrics import (
     BANDS,
     ComfortParameters,

@@ -307,7 +307,7 @@ def test_the_motion_journal_key_of_a_design_is_the_same_in_every_process() -> No
     import sys
 
     code = ("import supportfem as sf\n"
-            "from supportfem._study_settings import digest\n"
+            "from supportfem.study.settings import digest\n"
             "from supportfem.study import default_designs\n"
             "d = default_designs(sf.PregnantTorso(30, 1.63, 65, resolution=0.02))['gradient']\n"
             "print(digest(d.solver_field), digest(d.fabric), digest(d.pattern))\n")

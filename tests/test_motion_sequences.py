@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import supportfem as sf
+from supportfem.bodies.sequences import DAY_PHASES, PhasedSequence, day_sequence
 from supportfem.cli import main
-from supportfem.geometry.sequences import DAY_PHASES, PhasedSequence, day_sequence
 
 
 def test_day_sequence_has_five_equal_phases_in_order() -> None:

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from supportfem.bodies.torso import PregnantTorso
 from supportfem.cli import main
 from supportfem.design import ManufacturingLimits
 from supportfem.errors import InvalidInputError
-from supportfem.geometry.torso import PregnantTorso
 from supportfem.optimize import (
     BeltDesignSpace,
     BeltObjective,

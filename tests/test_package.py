@@ -13,10 +13,32 @@ import supportfem as sf
 def test_every_public_name_exists() -> None:
     for name in sf.__all__:
         assert hasattr(sf, name), name
-    for mod in ("materials", "geometry", "solver", "metrics"):
+    for mod in ("materials", "query", "bodies", "design", "solver", "metrics", "study", "io"):
         m = importlib.import_module(f"supportfem.{mod}")
         for name in m.__all__:
             assert hasattr(m, name), f"{mod}.{name}"
+
+
+def test_geometry_of_0_1_still_resolves_with_a_deprecation_warning() -> None:
+    import warnings
+
+    import supportfem.geometry as old
+
+    for name in old.__all__:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            obj = getattr(old, name)
+        new_home = "supportfem.design" if name in {"Band", "BeltPattern", "PatternMesh", "Placement",
+                                                   "pattern_length_for"} else "supportfem.bodies"
+        assert obj is getattr(importlib.import_module(new_home), name)
+        assert [w.category for w in caught] == [DeprecationWarning], name
+        assert f"{new_home}.{name}" in str(caught[0].message)
+    try:
+        old.no_such_name
+    except AttributeError as exc:
+        assert "no_such_name" in str(exc)
+    else:  # pragma: no cover
+        raise AssertionError("an unknown name must raise AttributeError")
 
 
 def test_import_is_quiet_and_light() -> None:

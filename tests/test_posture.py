@@ -1,4 +1,4 @@
-"""Skeleton, skinning, postures and posture sequences (supportfem.geometry.posture)."""
+"""Skeleton, skinning, postures and posture sequences (supportfem.bodies.posture)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from supportfem.errors import InvalidInputError
-from supportfem.geometry.posture import (
+from supportfem.bodies.posture import (
     JOINT_RANGES,
     PostureSequence,
     PostureState,
@@ -18,8 +17,9 @@ from supportfem.geometry.posture import (
     posed_vertices,
     posture_state,
 )
-from supportfem.geometry.torso import PregnantTorso
-from supportfem.geometry.trimesh import TriangulatedBody
+from supportfem.bodies.torso import PregnantTorso
+from supportfem.bodies.triangulated import TriangulatedBody
+from supportfem.errors import InvalidInputError
 
 DEG = math.pi / 180.0
 

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from supportfem.bodies.scans import align_scan, define_region, principal_axes, read_body, write_body
+from supportfem.bodies.triangulated import TriangulatedBody
 from supportfem.errors import InvalidInputError, MeshReadError
-from supportfem.geometry.scans import align_scan, define_region, principal_axes, read_body, write_body
-from supportfem.geometry.trimesh import TriangulatedBody
 
 
 @pytest.fixture(scope="module")

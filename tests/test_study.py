@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from supportfem import InvalidInputError, PregnantTorso, WearingResult
+from supportfem.design.mesh import PatternMesh
 from supportfem.errors import ConvergenceError
-from supportfem.geometry.pattern import PatternMesh
 from supportfem.io import ComparisonTable, read_records
 from supportfem.solver.placement import place_on_body
 from supportfem.study import DEFAULT_POSTURES, SerialExecutor, compare_schemes, default_designs, run_task
@@ -192,7 +192,7 @@ def test_state_files_are_written(tmp_path: Path, torso: PregnantTorso, designs: 
 
 
 def test_run_task_never_raises(torso: PregnantTorso, designs: dict[str, Any]) -> None:
-    from supportfem._executors import StudyTask, _BodySpec
+    from supportfem.study.executors import StudyTask, _BodySpec
 
     task = StudyTask("s", "nowhere", "uniform", "no-such-posture", designs["uniform"],
                      _BodySpec("s", (30.0, 1.63, 65.0, 0.02)), {"element_size": 0.03}, fake_solve)

@@ -1,4 +1,4 @@
-"""The parametric pregnant torso against its growth rules (supportfem.geometry.torso)."""
+"""The parametric pregnant torso against its growth rules (supportfem.bodies.torso)."""
 
 from __future__ import annotations
 
@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from supportfem.bodies import growth
+from supportfem.bodies.population import SubjectParameters, sample_population
+from supportfem.bodies.torso import PregnantTorso
+from supportfem.bodies.triangulated import TriangulatedBody
 from supportfem.errors import InvalidInputError
-from supportfem.geometry import growth
-from supportfem.geometry.population import SubjectParameters, sample_population
-from supportfem.geometry.torso import PregnantTorso
-from supportfem.geometry.trimesh import TriangulatedBody
 
 RES = 0.005  # 5 mm test mesh
 

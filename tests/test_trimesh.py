@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from supportfem.bodies.analytic import Body
+from supportfem.bodies.triangulated import TriangulatedBody
 from supportfem.errors import InvalidInputError
-from supportfem.geometry._closest import _dist2, point_triangle
-from supportfem.geometry.bodies import Body
-from supportfem.geometry.trimesh import TriangulatedBody
+from supportfem.query._closest import _dist2, point_triangle
 
 # ---------------------------------------------------------------------- helpers
 
@@ -270,7 +270,7 @@ def test_local_certificate_is_exact_and_used(kind: str) -> None:
     loc = idx.local()
     assert loc.n_cached > 0
     if kind in ("peanut", "twins"):  # the fast path carries most points
-        from supportfem.geometry._closest import _Best
+        from supportfem.query._closest import _Best
 
         xt = np.ascontiguousarray(x.T)
         left = idx._hint_search(_Best(len(x)), xt, first.face, budget=10**6)

@@ -1,42 +1,42 @@
-"""Bodies, postures, patterns and their meshes."""
+"""Deprecated: the 0.1 ``supportfem.geometry`` package, split into :mod:`supportfem.bodies`, :mod:`supportfem.design`
+and :mod:`supportfem.query`.
 
-from . import growth
-from .belt_pattern import BeltPattern, Placement, pattern_length_for
-from .bodies import Body, Cone, Cylinder, EllipticCylinder, RigidlyMovedBody, SurfaceQuery, ellipse_perimeter
-from .pattern import Band, PatternMesh
-from .population import SubjectParameters, sample_population
-from .posture import PostureSequence, PostureState, Skeleton, gait_state, posture_state
-from .scans import align_scan, define_region, principal_axes, read_body, write_body
-from .torso import PregnantTorso
-from .trimesh import TriangulatedBody, merge_vertices
+Every name it exported still resolves here, with a :class:`DeprecationWarning` naming its new home
+(``supportfem.geometry.PregnantTorso`` is :class:`supportfem.bodies.PregnantTorso`, ``BeltPattern`` is
+:class:`supportfem.design.BeltPattern`, ...). Its submodules (``supportfem.geometry.torso``, ...) are
+gone: import from the new packages (the table in ``docs/architecture.md``). Nothing is imported
+until a name is asked for, so this module is no part of the layer order.
+"""
 
-__all__ = [
-    "Band",
-    "BeltPattern",
-    "Body",
-    "Cone",
-    "Cylinder",
-    "EllipticCylinder",
-    "PatternMesh",
-    "Placement",
-    "PostureSequence",
-    "PostureState",
-    "PregnantTorso",
-    "RigidlyMovedBody",
-    "Skeleton",
-    "SubjectParameters",
-    "SurfaceQuery",
-    "TriangulatedBody",
-    "align_scan",
-    "define_region",
-    "ellipse_perimeter",
-    "gait_state",
-    "growth",
-    "merge_vertices",
-    "pattern_length_for",
-    "posture_state",
-    "principal_axes",
-    "read_body",
-    "sample_population",
-    "write_body",
-]
+from __future__ import annotations
+
+import importlib
+import warnings
+from typing import Any
+
+#: old name -> the module that now holds it
+_NEW_HOME: dict[str, str] = {
+    **{name: "supportfem.bodies" for name in (
+        "Body", "Cone", "Cylinder", "EllipticCylinder", "PostureSequence", "PostureState", "PregnantTorso",
+        "RigidlyMovedBody", "Skeleton", "SubjectParameters", "SurfaceQuery", "TriangulatedBody", "align_scan",
+        "define_region", "ellipse_perimeter", "gait_state", "growth", "merge_vertices", "posture_state",
+        "principal_axes", "read_body", "sample_population", "write_body")},
+    **{name: "supportfem.design" for name in ("Band", "BeltPattern", "PatternMesh", "Placement", "pattern_length_for")},
+}
+
+__all__ = sorted(_NEW_HOME)
+
+
+def __getattr__(name: str) -> Any:
+    """The object ``name`` from its new module, with a :class:`DeprecationWarning` saying where it lives now."""
+    home = _NEW_HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'supportfem.geometry' has no attribute {name!r}")
+    warnings.warn(
+        f"supportfem.geometry.{name} moved to {home}.{name}; supportfem.geometry will be removed in a later "
+        "release.", DeprecationWarning, stacklevel=2)
+    return getattr(importlib.import_module(home), name)
+
+
+def __dir__() -> list[str]:
+    return list(__all__)

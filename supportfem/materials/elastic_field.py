@@ -301,7 +301,7 @@ class ElasticField:
         return np.asarray(e, dtype=float)
 
     def element_levels(self, pattern: _PatternLike) -> FloatArray:
-        """(m,) levels at the centroids of a :class:`~supportfem.geometry.pattern.PatternMesh`'s triangles."""
+        """(m,) levels at the centroids of a :class:`~supportfem.design.mesh.PatternMesh`'s triangles."""
         p = np.asarray(pattern.mesh.p, dtype=float)
         t = np.asarray(pattern.mesh.t)
         return self.evaluate(p[:, t].mean(axis=1).T)

@@ -1,7 +1,7 @@
 """A nonlinear normal contact law for skin + subcutaneous tissue.
 
 The body surface is not rigid: under the belt the skin and subcutaneous fat (thickness ``t``,
-per vertex on a :class:`~supportfem.geometry.torso.PregnantTorso`) are compressed by the
+per vertex on a :class:`~supportfem.bodies.torso.PregnantTorso`) are compressed by the
 *indentation* ``δ = −g`` (``g`` the signed gap). :class:`SoftTissueContact` is a local
 (Winkler-type) layer law, stiffening exponentially with the compressive strain ``δ/t``::
 

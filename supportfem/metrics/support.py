@@ -21,7 +21,7 @@ Body regions
 ``Ω_s`` is a node mask (n,). It can also be named: :func:`resolve_support_mask` looks the
 name up in ``result.node_regions`` — the body's regions under each belt node, which
 :func:`~supportfem.solver.wearing.solve_wearing` records for a body with regions (a
-:class:`~supportfem.geometry.torso.PregnantTorso`: ``support_target``, ``abdomen``, ...) — and
+:class:`~supportfem.bodies.torso.PregnantTorso`: ``support_target``, ``abdomen``, ...) — and
 then in ``result.info`` under the convention
 
 * ``info["node_regions"][name]``: node indices (or an (n,) boolean list) of the belt, or
@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_positive, check_real, fail
-from ..geometry.bodies import Body
+from ..bodies.analytic import Body
 from ..solver.result import WearingResult
 from ._surface import as_mask, as_nodal, as_vectors
 from ._surface import lift_direction as _unit_direction
@@ -171,7 +171,7 @@ def support_target_mask(body: Body, points: ArrayLike, *, region: str = "support
     ----------
     body
         A body with ``vertices`` (n_vertices, 3) [m] and ``regions`` ``{name: vertex ids}`` (a
-        :class:`~supportfem.geometry.torso.PregnantTorso` or its posed bodies: ``support_target``
+        :class:`~supportfem.bodies.torso.PregnantTorso` or its posed bodies: ``support_target``
         is Ω_s, the underside of the bulge).
     points
         (n, 3) points on the body [m], e.g. ``result.body_points``.

@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..design import BeltDesign, ManufacturingLimits, gradient_scheme, uniform_scheme
-from ..geometry.belt_pattern import BeltPattern, Placement
+from ..design.pattern import BeltPattern, Placement
 from ..metrics.comfort import DEFAULT, ComfortParameters
 from ._search import Infeasible
 
@@ -290,7 +290,7 @@ class BeltObjective:
 
     def solves(self, x: ArrayLike) -> list[dict[str, Any]]:
         """One row per body × posture (:meth:`ComparisonTable.wide`) of the design ``x`` (d,)."""
-        from ..geometry.population import SubjectParameters
+        from ..bodies.population import SubjectParameters
         from ..study import compare_schemes
 
         xx = check_array(x, "x", shape=(self.space.dim,))

@@ -157,7 +157,7 @@ def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
         fig.savefig(fh, format="png", dpi=110)
     if not result.success:
         return 1
-    from ..geometry.torso import PregnantTorso
+    from ..bodies.torso import PregnantTorso
     from ..plot import save_pressure_maps
     from ..solver.wearing import solve_wearing
 

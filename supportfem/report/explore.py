@@ -101,7 +101,7 @@ class DesignSolver:
         self._lock = threading.Lock()
 
     def torso(self, resolution: float) -> Any:
-        from ..geometry.torso import PregnantTorso
+        from ..bodies.torso import PregnantTorso
 
         if resolution not in self._torsos:
             self._torsos[resolution] = PregnantTorso(self.week, self.height, self.mass, resolution=resolution)
@@ -110,10 +110,10 @@ class DesignSolver:
     def solve(self, settings: ExplorerSettings,
               progress: Callable[[str, dict[str, Any]], None] | None = None) -> Solution:
         """The solution of ``settings`` (from the cache when solved before)."""
-        from ..geometry.belt_pattern import BeltPattern, Placement
+        from ..design.pattern import BeltPattern, Placement
         from ..metrics.comfort import frame_metrics
         from ..solver.wearing import solve_wearing
-        from ..study import default_designs, support_target_mask
+        from ..study.compare import default_designs, support_target_mask
 
         if not isinstance(settings, ExplorerSettings):
             raise fail("settings", "an ExplorerSettings", type(settings).__name__)

@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from ..io import SUMMARY_METRICS, ComparisonTable
+from ..io.tables import SUMMARY_METRICS, ComparisonTable
 from ..journal import read_journal_records
 from ..solver.result import WearingResult
-from ..study import state_file_stem
+from ..study.compare import state_file_stem
 
 __all__ = ["SECTION_BUILDERS", "ReportContext", "Section", "build_compare", "build_motion", "build_optimize",
            "html_table"]

@@ -1,7 +1,7 @@
 """Assembly, contact and Newton solvers for worn belts."""
 
+from ..materials.default_contact import default_contact
 from .contact import NodalContact
-from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
 from .motion import MotionOptions, MotionState

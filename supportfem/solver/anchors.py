@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..geometry.trimesh import TriangulatedBody
+from ..bodies.triangulated import TriangulatedBody
 
 __all__ = ["inverse_saturation", "material_coordinates", "material_points"]
 

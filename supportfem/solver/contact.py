@@ -31,7 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ..geometry.bodies import Body, SurfaceQuery
+from ..bodies.analytic import Body, SurfaceQuery
 from ..materials.contact_law import NormalContactLaw
 
 __all__ = ["ContactEvaluation", "NodalContact"]

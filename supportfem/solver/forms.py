@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from skfem import Basis, BilinearForm, ElementTriP1, ElementVector, Functional, LinearForm, MeshTri1DG
 from skfem.helpers import grad
 
-from ..geometry.pattern import PatternMesh
+from ..design.mesh import PatternMesh
 from ..materials.membrane import MembraneLaw
 
 __all__ = ["assemble_reference", "membrane_basis", "membrane_forms"]

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ..geometry.pattern import PatternMesh
+from ..design.mesh import PatternMesh
 from ..materials.membrane import MembraneLaw
 
 __all__ = ["MembraneKernel"]

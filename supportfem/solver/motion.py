@@ -42,14 +42,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import check_int, check_positive, check_real, fail
+from ..bodies.triangulated import TriangulatedBody
+from ..design.mesh import Band, PatternMesh
 from ..errors import ConvergenceError
-from ..geometry.pattern import Band, PatternMesh
-from ..geometry.trimesh import TriangulatedBody
 from ..materials.contact_law import NormalContactLaw
+from ..materials.default_contact import default_contact
 from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
 from .contact import ContactEvaluation, NodalContact
-from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .newton import NewtonOptions

@@ -16,8 +16,8 @@ from numpy.typing import NDArray
 from scipy.spatial import ConvexHull
 
 from .._validation import check_int, check_positive, check_real
-from ..geometry.bodies import Body
-from ..geometry.pattern import PatternMesh
+from ..bodies.analytic import Body
+from ..design.mesh import PatternMesh
 
 __all__ = ["place_on_body", "section_hull"]
 

@@ -75,7 +75,7 @@ class WearingResult:
     node_regions
         ``{region: (n,) bool}``: which belt nodes lie on each named region of the body (a node is
         in a region when the body vertex nearest its closest body point ``body_points`` is;
-        :meth:`~supportfem.geometry.trimesh.TriangulatedBody.regions_at`). Empty for a body
+        :meth:`~supportfem.bodies.triangulated.TriangulatedBody.regions_at`). Empty for a body
         without regions. Named masks of the metrics (``support_mask="support_target"``) are
         looked up here.
     """

@@ -36,13 +36,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_positive, check_real, fail
+from ..bodies.analytic import Body
+from ..design.mesh import Band, PatternMesh
 from ..errors import ConvergenceError, ExtrapolationWarning
-from ..geometry.bodies import Body
-from ..geometry.pattern import Band, PatternMesh
 from ..materials.contact_law import NormalContactLaw
+from ..materials.default_contact import default_contact, penalty_stiffness
 from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
-from .default_contact import default_contact, penalty_stiffness
 from .hold import ColumnHold, pattern_columns
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
@@ -176,7 +176,7 @@ def solve_wearing(
     Parameters
     ----------
     band
-        A :class:`~supportfem.geometry.pattern.Band`, a belt pattern with ``mesh(element_size)``,
+        A :class:`~supportfem.design.mesh.Band`, a belt pattern with ``mesh(element_size)``,
         or an already meshed :class:`PatternMesh`.
     fabric
         The fabric (membrane law).
@@ -193,12 +193,12 @@ def solve_wearing(
         centroids; ``None`` = 1 everywhere.
     contact
         Normal contact law; default: the body's own soft tissue (``body.tissue``: a
-        :class:`~supportfem.geometry.torso.PregnantTorso`, its posed bodies and any
-        :class:`~supportfem.geometry.trimesh.TriangulatedBody` with a ``tissue_thickness`` have
+        :class:`~supportfem.bodies.torso.PregnantTorso`, its posed bodies and any
+        :class:`~supportfem.bodies.triangulated.TriangulatedBody` with a ``tissue_thickness`` have
         :class:`~supportfem.materials.tissue.SoftTissueContact`), else — a rigid body, such as the
         analytic verification bodies — :class:`~supportfem.materials.contact_law.PenaltyContact`
         with ``k = 100 Y / h²`` and a smooth onset over ``10⁻⁴ h``
-        (:func:`~supportfem.solver.default_contact.default_contact`).
+        (:func:`~supportfem.materials.default_contact.default_contact`).
     tangential_stiffness
         Stick stiffness ``k_t`` [Pa/m] (default: the contact law's ``shear_stiffness()`` if it has
         one — the soft-tissue law does — else the penalty stiffness ``100 Y / h²``).

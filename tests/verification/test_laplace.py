@@ -40,7 +40,7 @@ def test_laplace_circle_converges_at_second_order() -> None:
 def test_laplace_ellipse_pressure_follows_curvature() -> None:
     a, b = 0.17, 0.13
     body = sf.EllipticCylinder(a=a, b=b)
-    band = sf.Band(length=sf.geometry.ellipse_perimeter(a, b) / 1.2, width=0.10)
+    band = sf.Band(length=sf.bodies.ellipse_perimeter(a, b) / 1.2, width=0.10)
     res = sf.solve_wearing(band, FABRIC, body, friction=0.0, element_size=0.004)
     assert res.converged
     tension = laplace_tension(FABRIC, 1.2)

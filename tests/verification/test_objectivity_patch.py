@@ -17,7 +17,7 @@ from scipy.spatial.transform import Rotation
 from skfem import MeshTri
 
 import supportfem as sf
-from supportfem.geometry.pattern import PatternMesh, edge_node_sets
+from supportfem.design.mesh import PatternMesh, edge_node_sets
 from supportfem.solver.kernel import MembraneKernel
 from supportfem.solver.placement import place_on_body
 
@@ -25,7 +25,7 @@ from supportfem.solver.placement import place_on_body
 def test_objectivity_rotation_and_translation() -> None:
     a, b = 0.17, 0.13
     body = sf.EllipticCylinder(a=a, b=b)
-    band = sf.Band(length=sf.geometry.ellipse_perimeter(a, b) / 1.2, width=0.08)
+    band = sf.Band(length=sf.bodies.ellipse_perimeter(a, b) / 1.2, width=0.08)
     pm = band.mesh(0.008)
     x0 = place_on_body(pm, body, height=0.0)
     ref = sf.solve_wearing(pm, FABRIC, body, friction=0.0, initial_positions=x0, rtol=1e-14)
@@ -33,7 +33,7 @@ def test_objectivity_rotation_and_translation() -> None:
     # a body-sized translation: the gap cannot be resolved better than ε |x|, so a far translation
     # would raise the roundoff floor of the contact forces (and of this comparison) in proportion
     shift = np.array([0.05, -0.1, 0.2])
-    moved = sf.geometry.RigidlyMovedBody(body, rot, shift)
+    moved = sf.bodies.RigidlyMovedBody(body, rot, shift)
     # the direction the band is held in while donning is part of the problem: it turns with it
     res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14,
                            vertical=rot @ np.array([0.0, 0.0, 1.0]))

@@ -1,6 +1,6 @@
 """Posture sequences with phase labels: the five-phase "day" of the motion comparison.
 
-:class:`PhasedSequence` is a :class:`~supportfem.geometry.posture.PostureSequence` whose time steps
+:class:`PhasedSequence` is a :class:`~supportfem.bodies.posture.PostureSequence` whose time steps
 carry the name of the phase they belong to; :func:`day_sequence` builds the five phases
 standing → walking initiation → mid-walking → turning → sitting, each ``duration / 5`` long.
 """
@@ -33,7 +33,7 @@ class PhasedSequence(PostureSequence):
     Parameters
     ----------
     keyframes, dt, duration, smoothing
-        As in :class:`~supportfem.geometry.posture.PostureSequence`.
+        As in :class:`~supportfem.bodies.posture.PostureSequence`.
     phases
         ``[(name, start_time), ...]`` with increasing start times [s], the first at 0: a step at
         time ``t`` belongs to the last phase started at or before ``t``.
@@ -79,7 +79,7 @@ def day_sequence(
     """The five phases of :data:`DAY_PHASES`, each ``duration / 5`` [s] long.
 
     * standing: the neutral posture;
-    * walking initiation: the gait of :func:`~supportfem.geometry.posture.gait_state` (stride
+    * walking initiation: the gait of :func:`~supportfem.bodies.posture.gait_state` (stride
       ``stride_time`` [s]) with its amplitude eased in from 0 to 1 over the phase;
     * mid-walking: the full gait;
     * turning: the gait eased out over the first fifth of the phase while the trunk turns to the

@@ -1,7 +1,7 @@
 """Vectorised point–triangle distance kernels (coordinate-major, one triangle per pair).
 
 Both kernels take the query points as a (3, P) array and the triangle data as the rows of a
-(≥ 12, P) array ``pre`` (see :class:`supportfem.geometry._closest.ClosestPointIndex`): ``a``
+(≥ 12, P) array ``pre`` (see :class:`supportfem.query._closest.ClosestPointIndex`): ``a``
 (3 rows), ``ab`` (3), ``ac`` (3), ``ab·ab``, ``ab·ac``, ``ac·ac`` and, for :func:`_dist2`, the
 inverse Gram matrix ``(g11, g12, g22)`` of ``(ab, ac)`` (3 more rows). Lengths in metres.
 """

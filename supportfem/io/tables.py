@@ -29,9 +29,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ._validation import fail
-from .errors import InvalidInputError
-from .journal import atomic_write, read_journal_records
+from .._validation import fail
+from ..errors import InvalidInputError
+from ..journal import atomic_write, read_journal_records
 
 __all__ = ["COLUMNS", "SUMMARY_METRICS", "ComparisonTable", "read_records", "records_to_rows"]
 
@@ -223,7 +223,7 @@ class ComparisonTable:
         ``scheme``, ``status``, ``error`` and, when the table was made by
         :func:`~supportfem.study.compare_schemes`, the task's ``diagnostics``
         (``last_residual_N``, ``load_step``, ``iterations``, ...; see
-        :func:`supportfem._executors.diagnostics`). Empty when every solve converged.
+        :func:`supportfem.study.executors.diagnostics`). Empty when every solve converged.
         """
         diag = {(t["subject"], t["posture"], t["scheme"]): t.get("diagnostics") or {} for t in self.tasks}
         out: list[Row] = []

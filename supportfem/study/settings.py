@@ -25,8 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import JournalMismatchError
-from .journal import Journal, settings_key
+from ..errors import JournalMismatchError
+from ..journal import Journal, settings_key
 
 __all__ = ["TORSO_FIELDS", "describe", "digest", "open_study_journal", "study_settings"]
 

@@ -24,7 +24,7 @@ vertical axis with weights that depend on ``z`` only) moves each horizontal slic
 conserves the volume exactly, and a bend with a smooth weight has the Jacobian
 ``det = 1 + w'(z) θ (e × (x − c))·e_z``, kept positive in the documented ranges (no
 fold-over). Flexion still shortens the front of the trunk (the abdomen shortens vertically);
-for bodies with ``bulge_weights`` (the :class:`~supportfem.geometry.torso.PregnantTorso`) the
+for bodies with ``bulge_weights`` (the :class:`~supportfem.bodies.torso.PregnantTorso`) the
 lost volume is given back by moving the anterior abdominal wall along its normal — the
 abdomen *bulges forward*, as the incompressible abdominal contents do.
 
@@ -76,7 +76,7 @@ from ..errors import InvalidInputError
 
 if TYPE_CHECKING:
     from .torso import PregnantTorso
-    from .trimesh import TriangulatedBody
+    from .triangulated import TriangulatedBody
 
 __all__ = [
     "JOINT_RANGES",
@@ -389,7 +389,7 @@ class Skeleton:
         Parameters
         ----------
         levels
-            Heights [m] named as in :class:`~supportfem.geometry.growth.BodyLevels`: ``bottom``,
+            Heights [m] named as in :class:`~supportfem.bodies.growth.BodyLevels`: ``bottom``,
             ``hip_crease``, ``symphysis``, ``lumbosacral``, ``navel``, ``thoracolumbar``, ``top``.
         back_y
             y [m] of the skin of the back at the lumbosacral and thoracolumbar heights (one
@@ -427,7 +427,7 @@ class Skeleton:
 
     @classmethod
     def for_torso(cls, torso: PregnantTorso) -> Skeleton:
-        """The skeleton of a :class:`~supportfem.geometry.torso.PregnantTorso` (from its levels)."""
+        """The skeleton of a :class:`~supportfem.bodies.torso.PregnantTorso` (from its levels)."""
         z = torso.levels
         shape = torso._shape
 
@@ -538,7 +538,7 @@ def posed_vertices(
     """Vertices (n, 3) [m] of ``body`` in ``state`` (same order as ``body.vertices``).
 
     ``skeleton`` and ``bulge_weights`` default to the body's own (a
-    :class:`~supportfem.geometry.torso.PregnantTorso` has both). With ``bulge_weights``
+    :class:`~supportfem.bodies.torso.PregnantTorso` has both). With ``bulge_weights``
     (n,) the enclosed volume lost by the trunk's bending is restored by moving those vertices
     along their normals by ``α · weight`` (α solved by secant steps on the exact mesh volume,
     to 1e-12 relative).
@@ -642,7 +642,7 @@ class PostureSequence:
     def bodies(self, body: TriangulatedBody, *, skeleton: Skeleton | None = None) -> Iterator[TriangulatedBody]:
         """Posed bodies, one per time step (a generator; same vertex ids throughout).
 
-        ``body`` is a :class:`~supportfem.geometry.torso.PregnantTorso` or any body with a
+        ``body`` is a :class:`~supportfem.bodies.torso.PregnantTorso` or any body with a
         ``skeleton`` given here (:meth:`Skeleton.from_levels`).
         """
         for k, state in enumerate(self.states()):

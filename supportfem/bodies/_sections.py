@@ -1,6 +1,6 @@
 """Plane sections of a triangle mesh: closed section loops, polygon area, arclength resampling.
 
-Used by :meth:`supportfem.geometry.trimesh.TriangulatedBody.cross_section`. Lengths in metres.
+Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.cross_section`. Lengths in metres.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Each cell holds a triangle whose centroid lies in it; empty cells take the triangle of the
 nearest non-empty cell (Euclidean distance transform). Points outside the grid use the
 nearest boundary cell. The proposal is only a starting face for the walk of
-:class:`supportfem.geometry._closest.ClosestPointIndex`: exactness never depends on it.
+:class:`supportfem.query._closest.ClosestPointIndex`: exactness never depends on it.
 """
 
 from __future__ import annotations

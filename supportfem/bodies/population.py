@@ -58,7 +58,7 @@ class SubjectParameters:
         return self.mass / self.height**2
 
     def torso(self, **kwargs: Any) -> PregnantTorso:
-        """The subject's :class:`~supportfem.geometry.torso.PregnantTorso` (``kwargs``: ``resolution``, ...)."""
+        """The subject's :class:`~supportfem.bodies.torso.PregnantTorso` (``kwargs``: ``resolution``, ...)."""
         from .torso import PregnantTorso
 
         kwargs.setdefault("name", f"subject {self.index}")

@@ -1,6 +1,6 @@
 """Self-intersection count of a triangle mesh (pairs of triangles sharing no vertex).
 
-Used by :meth:`supportfem.geometry.trimesh.TriangulatedBody.self_intersections`. Lengths in metres.
+Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.self_intersections`. Lengths in metres.
 """
 
 from __future__ import annotations

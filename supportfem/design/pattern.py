@@ -1,6 +1,6 @@
 """The flat pattern of a maternity belly band, its triangulation and its placement on a body.
 
-Coordinates are those of :mod:`supportfem.geometry.pattern`: ``(u, v)`` [m] in the plane of the
+Coordinates are those of :mod:`supportfem.design.mesh`: ``(u, v)`` [m] in the plane of the
 unstretched fabric, ``u`` along the loop, ``v`` up once worn. ``u = 0`` (≡ ``u = L``) is the back
 centre and ``u = L/2`` the front centre; the solver wraps ``u`` counter-clockwise seen from above
 (back −y → front +y). The pattern is mirror-symmetric about ``u = L/2`` (and so about ``u = 0``).
@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from skfem import MeshTri
 
 from .._validation import check_array, check_choice, check_positive, check_real, fail
-from .pattern import PatternMesh, ceil_count, check_mesh_size, merge_seam
+from .mesh import PatternMesh, ceil_count, check_mesh_size, merge_seam
 
 __all__ = [
     "ZONE_NAMES",

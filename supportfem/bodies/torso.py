@@ -2,7 +2,7 @@
 
 Frame: ``z`` up, metres, the origin on the floor below the body's axis, the front facing
 ``+y``, the subject's right at ``+x``. The surface runs from the upper thighs
-(:data:`~supportfem.geometry.growth.LEVELS` ``bottom``) to just under the bust (``top``); both
+(:data:`~supportfem.bodies.growth.LEVELS` ``bottom``) to just under the bust (``top``); both
 ends are closed by flat caps, so the mesh is watertight and outward oriented by construction.
 
 Cross-section at height ``z``, in polar coordinates ``(ρ, θ)`` about the section centre
@@ -15,19 +15,19 @@ Cross-section at height ``z``, in polar coordinates ``(ρ, θ)`` about the secti
   ``(b_b, p_b ≈ 2.5)`` with the weights ``(1 ± sin θ)/2`` — a rounded front, a *flattened
   back*, the *lateral waist* where the half-breadth ``a(z)`` is smallest;
 * ``a, b_f, b_b, y_c, p_f, p_b, n`` interpolate (monotone PCHIP) between the anatomical levels
-  of :data:`~supportfem.geometry.growth.LEVELS`, their girths from
-  :func:`~supportfem.geometry.growth.nonpregnant_girths` at the pre-pregnancy mass plus the
+  of :data:`~supportfem.bodies.growth.LEVELS`, their girths from
+  :func:`~supportfem.bodies.growth.nonpregnant_girths` at the pre-pregnancy mass plus the
   maternal fat gain, the chest girth grown by
-  :func:`~supportfem.geometry.growth.chest_girth_increase`;
+  :func:`~supportfem.bodies.growth.chest_girth_increase`;
 * the **abdominal bulge** adds ``P f(u)`` to the front depth ``b_f`` with
   ``u = (z − z_s)/(z_e − z_s)``, ``f ∝ u²(1 − u)³`` (peak 1 at ``u = 0.4``): zero slope at the
   pubic symphysis ``z_s``, a steep *underside* whose outward normal points down (the
   support target), the fundus at ``u = 0.8`` and a tail to ``z_e``. ``P`` is
-  :func:`~supportfem.geometry.growth.abdominal_protrusion`; the fundus height ``z_f`` is solved
+  :func:`~supportfem.bodies.growth.abdominal_protrusion`; the fundus height ``z_f`` is solved
   so that the tape length from the symphysis to the fundus over the anterior midline equals
-  :func:`~supportfem.geometry.growth.fundal_height` (McDonald's rule);
+  :func:`~supportfem.bodies.growth.fundal_height` (McDonald's rule);
 * the girth at the navel is matched to the non-pregnant girth plus
-  :func:`~supportfem.geometry.growth.navel_girth_increase` by a smooth widening
+  :func:`~supportfem.bodies.growth.navel_girth_increase` by a smooth widening
   ``ε B(z)`` (``B`` a Gaussian of width 0.05 H about the navel) of the half-breadth;
 * ``I`` is a 3 mm lateral ridge at the *iliac crests*; ``n(z) N(θ)`` the notches between the
   thighs at the front and back below the crotch (the thighs are merged into the lower cap).
@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 from .._validation import check_real, fail
 from . import growth
 from .growth import LEVELS
-from .trimesh import TriangulatedBody
+from .triangulated import TriangulatedBody
 
 if TYPE_CHECKING:
     from .posture import PostureState, Skeleton
@@ -425,8 +425,8 @@ def _build(shape: _Shape, resolution: float) -> dict[str, Any]:
 class PregnantTorso(TriangulatedBody):
     """Parametric pregnant torso, from the upper thighs to just under the bust.
 
-    A watertight, outward-oriented :class:`~supportfem.geometry.trimesh.TriangulatedBody`
-    whose shape follows the growth rules of :mod:`supportfem.geometry.growth` (see the module
+    A watertight, outward-oriented :class:`~supportfem.bodies.triangulated.TriangulatedBody`
+    whose shape follows the growth rules of :mod:`supportfem.bodies.growth` (see the module
     docstring for the surface). Frame: z up [m], origin on the floor under the body axis,
     front towards +y, the subject's right towards +x.
 
@@ -439,7 +439,7 @@ class PregnantTorso(TriangulatedBody):
     mass
         Current (pregnant) body mass [kg], in [45, 95], with a body-mass index in [15, 45].
         The shape uses the pre-pregnancy mass, estimated as ``mass`` minus the mean
-        gestational gain (:func:`~supportfem.geometry.growth.gestational_weight_gain`) and not
+        gestational gain (:func:`~supportfem.bodies.growth.gestational_weight_gain`) and not
         less than BMI 16, plus the maternal fat gain.
     resolution
         Longest edge length in the contact region [m], in [0.001, 0.05] (default 2.5 mm:
@@ -465,7 +465,7 @@ class PregnantTorso(TriangulatedBody):
         and ``belt_region`` (the side wall from the symphysis to the under-bust line).
     tissue_thickness
         (n_vertices,) skin + subcutaneous fat [m]: the anterior value of
-        :func:`~supportfem.geometry.growth.abdominal_tissue_thickness` (≈ 11–12 mm) at the
+        :func:`~supportfem.bodies.growth.abdominal_tissue_thickness` (≈ 11–12 mm) at the
         front, 0.6× at the flanks (Hwang 2021: lateral sites often < 6–7 mm) and 0.8× at the back
         (low trust), blended as ``0.6 + 0.4 sin₊²θ + 0.2 sin₋²θ``.
     tissue
@@ -474,7 +474,7 @@ class PregnantTorso(TriangulatedBody):
         (also on its :meth:`posed` bodies, which keep the thickness and the law).
     bulge_weights
         (n_vertices,) weight of the anterior abdominal wall in the volume-preserving posture
-        correction (:mod:`supportfem.geometry.posture`).
+        correction (:mod:`supportfem.bodies.posture`).
     """
 
     def __init__(
@@ -516,7 +516,7 @@ class PregnantTorso(TriangulatedBody):
     # ---------------------------------------------------------------- growth quantities
     @property
     def levels(self) -> dict[str, float]:
-        """Heights [m] of the anatomical levels (:class:`~supportfem.geometry.growth.BodyLevels`)."""
+        """Heights [m] of the anatomical levels (:class:`~supportfem.bodies.growth.BodyLevels`)."""
         return dict(self._shape.z)
 
     @property
@@ -538,7 +538,7 @@ class PregnantTorso(TriangulatedBody):
     def fundal_height(self) -> float:
         """Symphysis–fundal height [m]: tape length over the anterior midline of the model.
 
-        Equal to :func:`~supportfem.geometry.growth.fundal_height` (McDonald's rule) except
+        Equal to :func:`~supportfem.bodies.growth.fundal_height` (McDonald's rule) except
         where the fundus would rise above the top cut: it is then held 5 mm below it and the
         tape is short (by < 1 cm for a 1.50 m woman at 40 weeks).
         """
@@ -556,7 +556,7 @@ class PregnantTorso(TriangulatedBody):
 
     @property
     def abdominal_load(self) -> float:
-        """Weight of uterus + contents ``W_b`` [N] at this week (:func:`~supportfem.geometry.growth.abdominal_load`)."""
+        """Weight of uterus + contents ``W_b`` [N] at this week (:func:`~supportfem.bodies.growth.abdominal_load`)."""
         return growth.abdominal_load(self.gestational_week)
 
     def girth_at(self, z: float) -> float:
@@ -577,7 +577,7 @@ class PregnantTorso(TriangulatedBody):
     # ---------------------------------------------------------------- postures
     @property
     def skeleton(self) -> Skeleton:
-        """The skinning skeleton of this torso (:class:`~supportfem.geometry.posture.Skeleton`)."""
+        """The skinning skeleton of this torso (:class:`~supportfem.bodies.posture.Skeleton`)."""
         from .posture import Skeleton
 
         if "skeleton" not in self._cache:
@@ -589,8 +589,8 @@ class PregnantTorso(TriangulatedBody):
         """The torso deformed into ``posture`` (same vertex ids, landmarks carried along).
 
         ``posture`` is ``"standing"``, ``"walking"``, ``"turning"``, ``"sitting"`` or a
-        :class:`~supportfem.geometry.posture.PostureState`; ``check_range`` rejects states
-        outside the documented joint ranges (:data:`~supportfem.geometry.posture.JOINT_RANGES`).
+        :class:`~supportfem.bodies.posture.PostureState`; ``check_range`` rejects states
+        outside the documented joint ranges (:data:`~supportfem.bodies.posture.JOINT_RANGES`).
         """
         from .posture import posed_vertices, resolve_posture
 

@@ -35,7 +35,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ._executors import (
+from .._validation import check_choice, check_positive, check_real, fail
+from ..bodies.analytic import Body
+from ..bodies.population import SubjectParameters
+from ..bodies.posture import PostureState
+from ..bodies.torso import PregnantTorso
+from ..design.belt_design import BeltDesign, reference_schemes
+from ..design.pattern import BeltPattern, Placement
+from ..io.tables import ComparisonTable, records_to_rows
+from ..journal import Journal
+from ..materials.fabric import Fabric
+from ..metrics.comfort import DEFAULT, ComfortParameters
+from .executors import (
     SerialExecutor,
     StudyTask,
     _BodySpec,
@@ -47,18 +58,7 @@ from ._executors import (
     state_file_stem,
     support_target_mask,
 )
-from ._study_settings import TORSO_FIELDS, open_study_journal, study_settings
-from ._validation import check_choice, check_positive, check_real, fail
-from .design import BeltDesign, reference_schemes
-from .geometry.belt_pattern import BeltPattern, Placement
-from .geometry.bodies import Body
-from .geometry.population import SubjectParameters
-from .geometry.posture import PostureState
-from .geometry.torso import PregnantTorso
-from .io import ComparisonTable, records_to_rows
-from .journal import Journal
-from .materials.fabric import Fabric
-from .metrics.comfort import DEFAULT, ComfortParameters
+from .settings import TORSO_FIELDS, open_study_journal, study_settings
 
 __all__ = [
     "DEFAULT_POSTURES",
@@ -95,7 +95,7 @@ def default_designs(
     is a :class:`Fabric` or a name of :data:`supportfem.FABRICS`. Needs a body with ``landmarks``
     and ``girth_at(z)`` (a :class:`PregnantTorso`).
     """
-    from .materials.library import library_fabric
+    from ..materials.library import library_fabric
 
     fab = library_fabric(fabric) if isinstance(fabric, str) else fabric
     e = check_real(prestretch, "prestretch", low=0.0, high=1.0)
@@ -190,7 +190,7 @@ def compare_schemes(
     ----------
     body_or_population
         A body (a :class:`PregnantTorso` or any :class:`Body`), a :class:`SubjectParameters`, or a
-        sequence of them (e.g. :func:`~supportfem.geometry.sample_population`).
+        sequence of them (e.g. :func:`~supportfem.bodies.sample_population`).
     designs
         ``{name: BeltDesign}``, a sequence of designs (named by ``.name``), a callable
         ``designs(body) -> {name: BeltDesign}`` (called per subject), or ``None``: the four reference
@@ -256,7 +256,7 @@ def compare_schemes(
     if states and out_dir is None:
         raise fail("out_dir", "a directory when save_states is given", None)
     if solve is None:
-        from .solver.wearing import solve_wearing
+        from ..solver.wearing import solve_wearing
 
         solve = solve_wearing
     extra = dict(solve_options or {})
@@ -342,7 +342,7 @@ def compare_population(
     masses: tuple[float, float] = (54.0, 76.0),
     **kwargs: Any,
 ) -> ComparisonTable:
-    """The study over ``n`` subjects of :func:`~supportfem.geometry.sample_population`.
+    """The study over ``n`` subjects of :func:`~supportfem.bodies.sample_population`.
 
     The default ranges are those of the published cohort (24–34 weeks, 1.55–1.72 m,
     54–76 kg; 36 subjects and four postures there, 144 posture instances per scheme). Each
@@ -358,7 +358,7 @@ def compare_population(
         standard deviation of each metric over the subjects' converged solves,
         :meth:`~ComparisonTable.format_convergence` the failures with their diagnostics.
     """
-    from .geometry.population import sample_population
+    from ..bodies.population import sample_population
 
     subjects = sample_population(n, weeks=weeks, heights=heights, masses=masses, seed=seed)
     e = check_real(prestretch, "prestretch", low=0.0, high=1.0)

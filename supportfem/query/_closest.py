@@ -1,7 +1,7 @@
 """Exact closest points on a closed triangle mesh, vectorised over many query points.
 
-The engine behind :meth:`supportfem.geometry.trimesh.TriangulatedBody.query`; the distance
-kernels are in :mod:`supportfem.geometry._kernels`.
+The engine behind :meth:`supportfem.bodies.triangulated.TriangulatedBody.query`; the distance
+kernels are in :mod:`supportfem.query._kernels`.
 
 Algorithm
 ---------
@@ -28,11 +28,11 @@ from the hinted face to the face ``f`` whose normal prism contains ``x`` (or nea
 small in-plane ``δ₀``). If ``f`` is a facet of the convex hull and ``x`` lies on its outer side,
 the plane distance is exact. Otherwise, if the height of ``x`` over ``f`` is within the cached
 *clearance* of ``f`` on that side, the best distance over the face ring of ``f`` (the
-triangles sharing a corner with it) is exact (see :mod:`supportfem.geometry._certify`); a
+triangles sharing a corner with it) is exact (see :mod:`supportfem.query._certify`); a
 lower-bound filter skips most ring triangles. Everything else goes through the tree, starting
 from the distance to ``f`` as an upper bound. Clearances are computed lazily by hinted calls
 (a bounded number per call) and cached; a cold query (no hint) starts the walk from a grid
-proposal (:mod:`supportfem.geometry._hintgrid`) and uses only the clearances already cached.
+proposal (:mod:`supportfem.query._hintgrid`) and uses only the clearances already cached.
 """
 
 from __future__ import annotations
@@ -343,7 +343,7 @@ class ClosestPointIndex:
 
         After the walk, a point above a convex-hull facet whose prism contains it has the
         plane distance; any other point within the clearance of its face (see
-        :mod:`supportfem.geometry._certify`) has the best distance over the face ring.
+        :mod:`supportfem.query._certify`) has the best distance over the face ring.
         """
         face, inside, vw = self._walk(x, hint, steps)
         loc = self.local()

@@ -3,7 +3,7 @@
 Every rule below is a plain function of the gestational week ``w`` (completed weeks since the
 last menstrual period) and, where relevant, the woman's stature and mass. Each docstring names
 its source; where only low-trust sources exist (clinical rules of thumb, midwifery handbooks,
-garment-sizing conventions), the docstring says so. :class:`~supportfem.geometry.torso.PregnantTorso`
+garment-sizing conventions), the docstring says so. :class:`~supportfem.bodies.torso.PregnantTorso`
 is built so that its surface reproduces these rules (``tests/test_torso.py`` checks it on the
 mesh, week by week).
 

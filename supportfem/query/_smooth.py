@@ -1,6 +1,6 @@
 """Smoothed contact geometry of a triangle mesh: crease-aware normals, Phong gap, Hessian.
 
-The formulas are those of :mod:`supportfem.geometry.trimesh` (see its docstring): the normal
+The formulas are those of :mod:`supportfem.bodies.triangulated` (see its docstring): the normal
 is the normalised barycentric interpolation ``m/|m|``, ``m = Σ b_i N_i``, of corner normals,
 the gap is measured to the Phong patch ``S(b) = p(b) − α Σ_i b_i ((p(b) − v_i)·N_i) N_i`` along
 the smooth normal (the foot solves ``x = S(b) + g n(b)`` exactly) and the Hessian is the

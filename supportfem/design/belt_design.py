@@ -29,13 +29,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_array, check_int, check_positive, check_real, fail
-from .geometry.belt_pattern import BeltPattern, Placement
-from .geometry.pattern import PatternMesh
-from .materials.elastic_field import ElasticField
-from .materials.fabric import Fabric
-from .materials.tissue import SoftTissueContact
-from .solver.default_contact import body_tissue
+from .._validation import check_array, check_int, check_positive, check_real, fail
+from ..materials.default_contact import body_tissue
+from ..materials.elastic_field import ElasticField
+from ..materials.fabric import Fabric
+from ..materials.tissue import SoftTissueContact
+from .mesh import PatternMesh
+from .pattern import BeltPattern, Placement
 
 __all__ = [
     "SCHEME_NAMES",
@@ -201,7 +201,7 @@ class BeltDesign:
         The belt height from the landmarks, the elastic field, and the soft-tissue law as the contact
         law: ``tissue`` if given, else the body's own (``landmarks.tissue``, what
         :func:`~supportfem.solve_wearing` uses by default — a
-        :class:`~supportfem.geometry.torso.PregnantTorso` has
+        :class:`~supportfem.bodies.torso.PregnantTorso` has
         :class:`~supportfem.materials.tissue.SoftTissueContact` with its documented parameters),
         else, for a body that does not say what it is made of, that same default law (a belt is worn
         on a person). Its shear stiffness becomes the friction's stick stiffness.

@@ -1,9 +1,9 @@
 """A closed triangulated body surface (a body scan) with smoothed contact geometry.
 
-:class:`TriangulatedBody` implements the :class:`~supportfem.geometry.bodies.Body` protocol on
+:class:`TriangulatedBody` implements the :class:`~supportfem.bodies.analytic.Body` protocol on
 a watertight, outward-oriented triangle mesh:
 
-* the closest point on the flat facets is exact (see :mod:`supportfem.geometry._closest`);
+* the closest point on the flat facets is exact (see :mod:`supportfem.query._closest`);
 * the contact geometry is *smoothed* so that facets do not imprint on the pressure: the
   normal is the normalised barycentric interpolation of (angle-weighted, crease-aware) vertex
   normals, and the gap is measured to the Phong-tessellated curved patch
@@ -21,7 +21,7 @@ a watertight, outward-oriented triangle mesh:
 
 Coordinates are in metres. Test bodies: :meth:`TriangulatedBody.cylinder`,
 :meth:`TriangulatedBody.ellipsoid`. Scans: :meth:`TriangulatedBody.from_file` (see
-:mod:`supportfem.geometry.scans`).
+:mod:`supportfem.bodies.scans`).
 """
 
 from __future__ import annotations
@@ -36,15 +36,15 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
 from ..materials.tissue import SoftTissueContact
-from ._closest import ClosestPointIndex, FacetHit
+from ..query._closest import ClosestPointIndex, FacetHit
+from ..query._smooth import barycentric_gradients, smooth_query, vertex_normals
 from ._meshinput import checked_landmarks, checked_regions, checked_thickness, checked_triangles
 from ._meshinput import frozen as _frozen
 from ._primitives import _icosphere, cylinder_mesh
 from ._sections import polygon_area, resample_from_back, section_loops
 from ._selfintersect import count_self_intersections
-from ._smooth import barycentric_gradients, smooth_query, vertex_normals
 from ._topology import Topology, _orient, merge_vertices
-from .bodies import SurfaceQuery
+from .analytic import SurfaceQuery
 
 __all__ = ["MAX_COORDINATE", "Topology", "TriangulatedBody", "merge_vertices"]
 
@@ -458,13 +458,13 @@ class TriangulatedBody:
     def from_file(
         cls, path: str | Path, *, units: str = "m", check: bool = True, orient: bool = True, **kwargs: Any
     ) -> TriangulatedBody:
-        """Read a body scan (OBJ, STL, PLY, VTU, ...); see :func:`supportfem.geometry.scans.read_body`."""
+        """Read a body scan (OBJ, STL, PLY, VTU, ...); see :func:`supportfem.bodies.scans.read_body`."""
         from .scans import read_body
 
         return read_body(path, units=units, check=check, orient=orient, **kwargs)
 
     def to_file(self, path: str | Path) -> None:
-        """Write the surface (format from the extension); see :func:`supportfem.geometry.scans.write_body`."""
+        """Write the surface (format from the extension); see :func:`supportfem.bodies.scans.write_body`."""
         from .scans import write_body
 
         write_body(self, path)

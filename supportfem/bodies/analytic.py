@@ -8,7 +8,7 @@ tangent exact. :meth:`Body.cross_section` gives the closed section polygon at a 
 used to place the flat pattern on the body before the first solve.
 
 Analytic bodies (axis ``z`` through the origin): :class:`Cylinder`, :class:`EllipticCylinder`,
-:class:`Cone`. The triangulated body lives in :mod:`supportfem.geometry.trimesh`.
+:class:`Cone`. The triangulated body lives in :mod:`supportfem.bodies.triangulated`.
 """
 
 from __future__ import annotations
@@ -78,7 +78,7 @@ class Body(Protocol):
     """What the contact solver needs from a body surface.
 
     A body may also say what it is made of with a ``tissue`` attribute: the normal contact law of
-    its soft layer (:attr:`~supportfem.geometry.trimesh.TriangulatedBody.tissue`), or ``None`` for
+    its soft layer (:attr:`~supportfem.bodies.triangulated.TriangulatedBody.tissue`), or ``None`` for
     a rigid body (the analytic bodies here; a body without the attribute counts as rigid).
     :func:`supportfem.solve_wearing` presses the belt into that tissue unless told otherwise.
     """

@@ -1,12 +1,12 @@
 """The contact law a body gets when the caller names none: its own tissue, else a rigid penalty.
 
 A body says what it is made of through an optional ``tissue`` attribute: a normal contact law
-of its soft layer (a :class:`~supportfem.geometry.trimesh.TriangulatedBody` with a
-``tissue_thickness`` — the :class:`~supportfem.geometry.torso.PregnantTorso`, its posed bodies, a
+of its soft layer (a :class:`~supportfem.bodies.triangulated.TriangulatedBody` with a
+``tissue_thickness`` — the :class:`~supportfem.bodies.torso.PregnantTorso`, its posed bodies, a
 scan read with a thickness — has :class:`~supportfem.materials.tissue.SoftTissueContact`), or
 ``None`` / no such attribute for a rigid body (the analytic verification bodies
-:class:`~supportfem.geometry.bodies.Cylinder`, :class:`~supportfem.geometry.bodies.EllipticCylinder`,
-:class:`~supportfem.geometry.bodies.Cone`, a triangulated body without tissue). A rigid body gets
+:class:`~supportfem.bodies.analytic.Cylinder`, :class:`~supportfem.bodies.analytic.EllipticCylinder`,
+:class:`~supportfem.bodies.analytic.Cone`, a triangulated body without tissue). A rigid body gets
 the penalty law ``k = 100 Y / h²`` with a smooth onset over ``10⁻⁴ h`` (``Y`` the fabric's
 reference modulus [N/m], ``h`` the element size [m]).
 """
@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 from .._validation import check_positive, fail
-from ..materials.contact_law import NormalContactLaw, PenaltyContact
+from .contact_law import NormalContactLaw, PenaltyContact
 
 __all__ = ["body_tissue", "default_contact", "penalty_stiffness"]
 

@@ -1,6 +1,6 @@
 """Edge structure, orientation repair and vertex merging of triangle meshes.
 
-Used by :class:`supportfem.geometry.trimesh.TriangulatedBody` (re-exported there).
+Used by :class:`supportfem.bodies.triangulated.TriangulatedBody` (re-exported there).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Vertex and triangle arrays of the test bodies: capped cylinder and geodesic (ico)sphere.
 
-Used by :meth:`supportfem.geometry.trimesh.TriangulatedBody.cylinder` and
-:meth:`~supportfem.geometry.trimesh.TriangulatedBody.ellipsoid` (which validate the arguments).
+Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.cylinder` and
+:meth:`~supportfem.bodies.triangulated.TriangulatedBody.ellipsoid` (which validate the arguments).
 """
 
 from __future__ import annotations

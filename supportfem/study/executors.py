@@ -26,14 +26,14 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import check_choice, fail
-from .design import BeltDesign
-from .geometry.bodies import Body
-from .geometry.posture import PostureState
-from .geometry.torso import PregnantTorso
-from .io import write_vtu
-from .metrics.comfort import DEFAULT, ComfortParameters
-from .metrics.support import support_target_mask
+from .._validation import check_choice, fail
+from ..bodies.analytic import Body
+from ..bodies.posture import PostureState
+from ..bodies.torso import PregnantTorso
+from ..design.belt_design import BeltDesign
+from ..io.tables import write_vtu
+from ..metrics.comfort import DEFAULT, ComfortParameters
+from ..metrics.support import support_target_mask
 
 __all__ = ["SerialExecutor", "StudyTask", "dask_executor", "make_runner", "process_pool", "run_task",
            "support_target_mask"]
@@ -140,8 +140,8 @@ def state_file_stem(subject: str, posture: str, scheme: str) -> str:
 
 
 def _metrics(task: StudyTask, result: Any, body: Body, x0: Any) -> dict[str, float]:
-    from .design import manufacturing_complexity
-    from .metrics import frame_metrics, zone_metrics
+    from ..design.belt_design import manufacturing_complexity
+    from ..metrics import frame_metrics, zone_metrics
 
     mask = support_target_mask(body, result.body_points)
     load = getattr(body, "abdominal_load", None)
@@ -165,7 +165,7 @@ def _initial_positions(task: StudyTask, worn: Body, kw: Mapping[str, Any]) -> An
         return np.asarray(kw["initial_positions"], dtype=float)
     if "element_size" not in kw or kw.get("initial_state") is not None:
         return None
-    from .solver.placement import place_on_body
+    from ..solver.placement import place_on_body
 
     return place_on_body(task.design.mesh(float(kw["element_size"])), worn, height=float(kw["height"]))
 
@@ -180,7 +180,7 @@ def diagnostics(outcome: Any) -> dict[str, Any]:
     ``"sliding"`` result the step in which the belt slid) and, for a result, ``final_residual``
     and ``final_step`` of its ``info``; for an error, its ``remedy``.
     """
-    from .errors import ConvergenceError
+    from ..errors import ConvergenceError
 
     def last(history: Any) -> float | None:
         values = list(history or [])
@@ -292,7 +292,7 @@ def dask_executor(address: str, *, timeout: float = 30.0) -> tuple[Executor, Cal
     InvalidInputError
         No scheduler answers at ``address`` within ``timeout`` seconds.
     """
-    from .errors import MissingDependencyError
+    from ..errors import MissingDependencyError
 
     if not isinstance(address, str) or not address:
         raise fail("scheduler", "the address of a dask scheduler (e.g. 'tcp://10.0.0.5:8786')", address)

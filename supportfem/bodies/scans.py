@@ -1,7 +1,7 @@
 """Reading, writing and orienting body scans.
 
 :func:`read_body` turns a surface file (OBJ, STL, PLY, VTU, ... anything meshio reads) into a
-checked :class:`~supportfem.geometry.trimesh.TriangulatedBody` in metres: duplicate vertices
+checked :class:`~supportfem.bodies.triangulated.TriangulatedBody` in metres: duplicate vertices
 (STL stores three per facet) are merged, the surface must be closed and manifold, its
 orientation is repaired on request, and a body whose size is implausible for the declared
 units is refused with a suggestion. Every failure of the file itself raises
@@ -31,7 +31,7 @@ from ..errors import InvalidInputError, MeshReadError
 from ..materials.tissue import SoftTissueContact
 from ._filecheck import file_problem
 from ._topology import Topology
-from .trimesh import MAX_COORDINATE, TriangulatedBody, merge_vertices
+from .triangulated import MAX_COORDINATE, TriangulatedBody, merge_vertices
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
 
@@ -110,7 +110,7 @@ def read_body(
     tissue_thickness
         A uniform skin + subcutaneous-fat thickness [m] under the whole scan (used instead of the
         file's field). A scan with a thickness, from either, is soft: its
-        :attr:`~supportfem.geometry.trimesh.TriangulatedBody.tissue` is the default contact law
+        :attr:`~supportfem.bodies.triangulated.TriangulatedBody.tissue` is the default contact law
         of :func:`supportfem.solve_wearing`; without one it is rigid.
     tissue
         The soft-tissue law of that layer (default

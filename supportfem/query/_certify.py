@@ -1,6 +1,6 @@
 """Local certificate for warm-started closest-point queries (no tree search).
 
-Used by :class:`supportfem.geometry._closest.ClosestPointIndex` when a hint is given.
+Used by :class:`supportfem.query._closest.ClosestPointIndex` when a hint is given.
 
 Certificate
 -----------
@@ -9,7 +9,7 @@ Let ``x = p' + σ h n`` with ``n`` the unit normal of a face ``f``, ``σ = ±1``
 at in-plane distance ``δ`` from ``f`` (``δ = 0`` when ``x`` is in the normal prism of ``f``),
 so that ``dist(x, f)² = h² + δ²``. The triangles evaluated are the *face ring* ``N(f)``, every
 triangle with a corner among the three corners of ``f``. With the samples ``s`` and weights
-``w_s`` of the index (see :mod:`supportfem.geometry._closest`), every other triangle has only
+``w_s`` of the index (see :mod:`supportfem.query._closest`), every other triangle has only
 corners ``s`` with ``|x − s|² − w_s`` bounding its squared distance from below, so the best
 distance in ``N(f)`` is exact as soon as
 

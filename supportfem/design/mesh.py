@@ -60,7 +60,7 @@ def check_mesh_size(n_elements: float, element_size: float, *, area: float, what
     limit_gb = MAX_PATTERN_ELEMENTS * BYTES_PER_ELEMENT / 1e9
     raise InvalidInputError(
         f"The 'element_size' parameter must give at most {MAX_PATTERN_ELEMENTS:,} triangles on {what} "
-        f"(supportfem.geometry.pattern.MAX_PATTERN_ELEMENTS, about {limit_gb:.0f} GB for a solve). "
+        f"(supportfem.design.mesh.MAX_PATTERN_ELEMENTS, about {limit_gb:.0f} GB for a solve). "
         f"Got element_size={element_size:g} m instead, which makes about {count} triangles and "
         f"needs {need}. Use element_size >= {h_min:.2g} m (pressure maps are usually "
         "computed at 5-15 mm)."

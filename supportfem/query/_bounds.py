@@ -1,4 +1,4 @@
-"""Elementary lower-bound helpers of the local certificate (:mod:`supportfem.geometry._certify`).
+"""Elementary lower-bound helpers of the local certificate (:mod:`supportfem.query._certify`).
 
 Per-pair arrays are (P,) or coordinate-major (3, P); lengths in metres.
 """

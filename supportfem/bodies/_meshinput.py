@@ -1,4 +1,4 @@
-"""Validation of the arrays that define a :class:`~supportfem.geometry.trimesh.TriangulatedBody`.
+"""Validation of the arrays that define a :class:`~supportfem.bodies.triangulated.TriangulatedBody`.
 
 Each function returns a private, read-only copy (never the caller's array) or raises
 :class:`~supportfem.errors.InvalidInputError` naming the parameter.

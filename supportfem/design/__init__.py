@@ -1,0 +1,51 @@
+"""The belt as designed: its flat pattern and mesh, design zones, placement, elastic levels, the reference schemes.
+
+* :mod:`~supportfem.design.mesh` — :class:`Band`, :class:`PatternMesh`: the flat belt and its triangle mesh
+  (what the solver discretises);
+* :mod:`~supportfem.design.pattern` — :class:`BeltPattern` (outline, closure, design zones) and
+  :class:`Placement` (where on the body the belt line sits);
+* :mod:`~supportfem.design.belt_design` — :class:`BeltDesign` (pattern + fabric + elastic field +
+  placement + pre-stretch), :class:`ManufacturingLimits`, the four reference schemes,
+  :func:`manufacturing_complexity`.
+
+A design depends on materials (the fabric, the elastic field) only; the solver wears it.
+"""
+
+from .belt_design import (
+    SCHEME_NAMES,
+    BeltDesign,
+    ManufacturingLimits,
+    area_mean,
+    control_nodes,
+    field_width,
+    front_enhanced_scheme,
+    gradient_scheme,
+    hand_gradient_levels,
+    manufacturing_complexity,
+    reference_schemes,
+    three_zone_scheme,
+    uniform_scheme,
+)
+from .mesh import Band, PatternMesh
+from .pattern import BeltPattern, Placement, pattern_length_for
+
+__all__ = [
+    "SCHEME_NAMES",
+    "Band",
+    "BeltDesign",
+    "BeltPattern",
+    "ManufacturingLimits",
+    "PatternMesh",
+    "Placement",
+    "area_mean",
+    "control_nodes",
+    "field_width",
+    "front_enhanced_scheme",
+    "gradient_scheme",
+    "hand_gradient_levels",
+    "manufacturing_complexity",
+    "pattern_length_for",
+    "reference_schemes",
+    "three_zone_scheme",
+    "uniform_scheme",
+]
