@@ -75,7 +75,6 @@ from .._validation import check_array, check_choice, check_int, check_positive, 
 from ..errors import InvalidInputError
 
 if TYPE_CHECKING:
-    from .torso import PregnantTorso
     from .triangulated import TriangulatedBody
 
 __all__ = [
@@ -423,24 +422,6 @@ class Skeleton:
             thorax_zone=(z["navel"], z["top"]),
             hip_zone=(z["bottom"], z["symphysis"]),
             hip_split=hip_split,
-        )
-
-    @classmethod
-    def for_torso(cls, torso: PregnantTorso) -> Skeleton:
-        """The skeleton of a :class:`~supportfem.bodies.torso.PregnantTorso` (from its levels)."""
-        z = torso.levels
-        shape = torso._shape
-
-        def back(zz: float) -> float:
-            return float(shape.xy(np.array([-0.5 * np.pi]), np.array([zz]))[1][0])
-
-        return cls.from_levels(
-            z,
-            back_y=(back(z["lumbosacral"]), back(z["thoracolumbar"])),
-            front_y=float(shape.front_y(np.asarray(z["hip_crease"]), with_bulge=False)),
-            centre_y=float(shape.centre_y(np.asarray(z["symphysis"]))),
-            spine_depth=0.07 * shape.k,
-            hip_split=0.04 * shape.k,
         )
 
     def weights(self, points: ArrayLike) -> dict[str, FloatArray]:

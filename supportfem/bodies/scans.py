@@ -1,12 +1,14 @@
 """Reading, writing and orienting body scans.
 
-:func:`read_body` turns a surface file (OBJ, STL, PLY, VTU, ... anything meshio reads) into a
-checked :class:`~supportfem.bodies.triangulated.TriangulatedBody` in metres: duplicate vertices
-(STL stores three per facet) are merged, the surface must be closed and manifold, its
-orientation is repaired on request, and a body whose size is implausible for the declared
-units is refused with a suggestion. Every failure of the file itself raises
-:class:`~supportfem.errors.MeshReadError` (an :class:`OSError`) naming the path and the cause;
-meshio's own messages (and its ``sys.exit`` on malformed files) are captured, never printed.
+:func:`read_body` (= :meth:`TriangulatedBody.from_file
+<supportfem.bodies.triangulated.TriangulatedBody.from_file>`) turns a surface file (OBJ, STL,
+PLY, VTU, ... anything meshio reads) into a checked
+:class:`~supportfem.bodies.triangulated.TriangulatedBody` in metres: duplicate vertices (STL
+stores three per facet) are merged, the surface must be closed and manifold, its orientation is
+repaired on request, and a body whose size is implausible for the declared units is refused with
+a suggestion. Every failure of the file itself raises :class:`~supportfem.errors.MeshReadError`
+(an :class:`OSError`) naming the path and the cause; meshio's own messages (and its ``sys.exit``
+on malformed files) are captured, never printed (:mod:`supportfem.bodies._meshfile`).
 
 :func:`align_scan` puts a scan in the body frame used everywhere in supportfem: ``z`` up,
 front (belly) towards ``+y``, origin on the floor below the body axis.
@@ -15,285 +17,33 @@ front (belly) towards ``+y``, origin on the floor below the body axis.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import math
-import warnings
-from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_array, check_choice, check_positive, check_real, fail
-from ..errors import InvalidInputError, MeshReadError
-from ..materials.tissue import SoftTissueContact
-from ._filecheck import file_problem
-from ._topology import Topology
-from .triangulated import MAX_COORDINATE, TriangulatedBody, merge_vertices
+from .._validation import check_array, check_positive, check_real, fail
+from .triangulated import TriangulatedBody
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-T = TypeVar("T")
 
-UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
-PLAUSIBLE_EXTENT = (0.2, 3.0)  # [m] largest bounding-box side of a torso / whole body
-
-
-@contextlib.contextmanager
-def _quiet() -> Iterator[io.StringIO]:
-    """Capture what meshio prints (rich on stderr, print on stdout) and the warnings it emits."""
-    sink = io.StringIO()
-    with (
-        warnings.catch_warnings(record=True) as caught,
-        contextlib.redirect_stdout(sink),
-        contextlib.redirect_stderr(sink),
-    ):
-        warnings.simplefilter("always")
-        yield sink
-    for w in caught:
-        sink.write(f" {w.category.__name__}: {w.message}")
-
-
-def _call_meshio(path: Path, action: str, fn: Callable[[], T]) -> T:
-    with _quiet() as sink:
-        try:
-            return fn()
-        except SystemExit as exc:  # meshio calls sys.exit(1) on malformed files
-            cause: BaseException = exc
-        except (KeyboardInterrupt, GeneratorExit):
-            raise
-        except BaseException as exc:
-            cause = exc
-    said = " ".join(sink.getvalue().split())
-    detail = f"{type(cause).__name__}: {cause}" if not isinstance(cause, SystemExit) else "meshio gave up"
-    if said:
-        detail += f" (meshio said: {said[:300]})"
-    raise MeshReadError(f"Could not {action} the surface file '{path}': {detail}.") from cause
-
-
-def read_body(
-    path: str | Path,
-    *,
-    units: str = "m",
-    check: bool = True,
-    orient: bool = True,
-    merge_tolerance: float | None = None,
-    file_format: str | None = None,
-    thickness_field: str = "tissue_thickness",
-    tissue_thickness: float | None = None,
-    tissue: SoftTissueContact | None = None,
-    name: str | None = None,
-) -> TriangulatedBody:
-    """Read a closed body surface from a mesh file.
-
-    Parameters
-    ----------
-    path
-        File to read (format from the extension unless ``file_format`` is given).
-    units
-        Length unit of the file: ``"m"``, ``"cm"`` or ``"mm"``; coordinates are scaled to metres.
-    check
-        Check the surface (closed, manifold, oriented, no degenerate triangle, plausible size).
-    orient
-        Repair an inconsistent or inward orientation instead of refusing it.
-    merge_tolerance
-        Vertices closer than this [m, after scaling] are merged; default ``1e-9`` × the
-        bounding-box diagonal. Vertex order (first occurrences) is preserved.
-    file_format
-        meshio format name, to override the extension.
-    thickness_field
-        Name of a point-data field read as ``tissue_thickness`` [file units] if present.
-    tissue_thickness
-        A uniform skin + subcutaneous-fat thickness [m] under the whole scan (used instead of the
-        file's field). A scan with a thickness, from either, is soft: its
-        :attr:`~supportfem.bodies.triangulated.TriangulatedBody.tissue` is the default contact law
-        of :func:`supportfem.solve_wearing`; without one it is rigid.
-    tissue
-        The soft-tissue law of that layer (default
-        :class:`~supportfem.materials.tissue.SoftTissueContact`); needs a thickness.
-    name
-        Body name (default: the file stem).
-
-    Raises
-    ------
-    MeshReadError
-        The file is missing, malformed, holds no triangles, non-finite coordinates, or a
-        surface that is open, non-manifold, degenerate or (with ``orient=False``) misoriented.
-    InvalidInputError
-        Bad arguments, or a body size implausible for ``units``.
-    """
-    import meshio
-
-    unit = check_choice(units, "units", UNITS)
-    uniform = None if tissue_thickness is None else check_positive(tissue_thickness, "tissue_thickness")
-    if tissue is not None and not isinstance(tissue, SoftTissueContact):
-        raise fail("tissue", "a SoftTissueContact or None", type(tissue).__name__)
-    p = Path(path)
-    if not p.is_file():
-        raise MeshReadError(f"Could not read the surface file '{p}': no such file.")
-    if p.stat().st_size == 0:
-        raise MeshReadError(f"Could not read the surface file '{p}': the file is empty.")
-    problem = file_problem(p, file_format)
-    if problem:
-        raise MeshReadError(f"Could not read the surface file '{p}': {problem}.")
-    mesh = _call_meshio(p, "read", lambda: meshio.read(p, file_format=file_format))
-    blocks = [np.asarray(c.data) for c in mesh.cells if c.type == "triangle"]
-    if not blocks:
-        found = ", ".join(f"{c.type} ({len(c.data)})" for c in mesh.cells) or "no cells at all"
-        raise MeshReadError(
-            f"Could not use the surface file '{p}': it holds no triangles (found {found}); "
-            "triangulate the surface first."
-        )
-    pts = np.asarray(mesh.points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise MeshReadError(f"Could not use the surface file '{p}': expected 3-D points, got shape {pts.shape}.")
-    bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
-    if len(bad):
-        raise MeshReadError(
-            f"Could not use the surface file '{p}': vertex {bad[0]} has non-finite coordinates "
-            f"{pts[bad[0]].tolist()} ({len(bad)} such vertices)."
-        )
-    tri = np.concatenate(blocks).astype(np.int64)
-    if tri.min() < 0 or tri.max() >= len(pts):
-        raise MeshReadError(f"Could not use the surface file '{p}': triangle indices out of range.")
-    pts = pts * UNITS[unit]
-    far = np.flatnonzero(np.max(np.abs(pts), axis=1) > MAX_COORDINATE)
-    if len(far):
-        raise MeshReadError(
-            f"Could not use the surface file '{p}': vertex {far[0]} has coordinates {pts[far[0]].tolist()} m, beyond "
-            f"{MAX_COORDINATE:g} m from the origin ({len(far)} such vertices): the file is corrupt."
-        )
-    thickness = None
-    if thickness_field in mesh.point_data:
-        thickness = np.asarray(mesh.point_data[thickness_field], dtype=float).reshape(len(pts), -1)[:, 0]
-        thickness = thickness * UNITS[unit]
-    diag = float(np.linalg.norm(np.ptp(pts, axis=0)))
-    tol = 1e-9 * diag if merge_tolerance is None else check_real(merge_tolerance, "merge_tolerance", low=0.0)
-    pts, inverse = merge_vertices(pts, tol)
-    tri = inverse[tri]
-    if thickness is not None:
-        first = np.full(len(pts), -1, dtype=np.int64)
-        first[inverse[::-1]] = np.arange(len(inverse))[::-1]
-        thickness = thickness[first]
-    if uniform is not None:
-        thickness = np.full(len(pts), uniform)
-    label = p.stem if name is None else str(name)
-    if check or len(tri) < 4:
-        _check_closed(tri, len(pts), p)
-    if not check:
-        return _body(p, pts, tri, thickness, tissue, label)
-    _check_extent(pts, unit)
-    body = _body(p, pts, tri, thickness, tissue, label)
-    _check_surface(body, p, orient)
-    if not body.is_oriented():
-        body = body.oriented()
-    try:
-        return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, tissue=tissue, name=label,
-                                check=True)
-    except InvalidInputError as exc:
-        raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
-
-
-def _body(
-    path: Path,
-    pts: FloatArray,
-    tri: IntArray,
-    thickness: FloatArray | None,
-    tissue: SoftTissueContact | None,
-    label: str,
-) -> TriangulatedBody:
-    try:
-        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
-    except InvalidInputError as exc:
-        raise MeshReadError(f"Could not use the surface file '{path}': {exc}") from exc
-
-
-def _check_closed(tri: IntArray, n_vertices: int, path: Path) -> None:
-    """Refuse an open or non-manifold surface, saying which and how many edges."""
-    topo = Topology(tri, n_vertices)
-    over = np.flatnonzero(topo.edge_count > 2)
-    boundary = np.flatnonzero(topo.edge_count == 1)
-    if len(boundary):
-        e = int(boundary[0])
-        a, b = (int(i) for i in topo.edges[e])
-        raise MeshReadError(
-            f"Could not use the surface file '{path}': it is an open surface ({len(boundary)} boundary "
-            f"edges, e.g. edge ({a}, {b}) of triangle {topo.edge_triangles(e)[0]}, that belong to one triangle "
-            f"only; {len(tri)} triangles in all). A body must be a closed surface: fill the holes in the scan "
-            "(e.g. close the cut ends with caps) before reading it."
-        )
-    if len(over):
-        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
-    if len(tri) < 4:
-        raise MeshReadError(
-            f"Could not use the surface file '{path}': it holds {len(tri)} triangle(s); a closed surface has at "
-            "least 4 (a tetrahedron)."
-        )
-
-
-def _check_extent(pts: FloatArray, unit: str) -> None:
-    lo, hi = PLAUSIBLE_EXTENT
-    extent = float(np.max(np.ptp(pts, axis=0)))
-    if lo <= extent <= hi:
-        return
-    raw = extent / UNITS[unit]
-    hints = [u for u, f in UNITS.items() if u != unit and lo <= raw * f <= hi]
-    hint = f"; did you mean units={hints[0]!r}?" if hints else "."
-    raise InvalidInputError(
-        f"The 'units' parameter must make the body {lo:g}–{hi:g} m large. Got units={unit!r}, "
-        f"which makes its largest extent {extent:.4g} m instead{hint}"
-    )
-
-
-def _check_surface(body: TriangulatedBody, path: Path, orient: bool) -> None:
-    topo = body.topology
-    if np.any(topo.edge_count > 2) or np.any(topo.edge_count == 1):
-        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
-    areas = body.face_areas
-    tiny = np.flatnonzero(areas <= 1e-12 * body.scale**2)
-    if len(tiny):
-        f = int(tiny[0])
-        raise MeshReadError(
-            f"Could not use the surface file '{path}': triangle {f} = {body.triangles[f].tolist()} is "
-            f"degenerate (area {areas[f]:.3g} m², {len(tiny)} such triangles)."
-        )
-    if not orient and not body.is_oriented():
-        why = topo.first_problem() or f"the normals point inward (signed volume {body.volume():.4g} m³)."
-        raise MeshReadError(
-            f"Could not use the surface file '{path}' with orient=False: {why} Pass orient=True to repair it."
-        )
+#: Read a closed body surface from a mesh file: :meth:`TriangulatedBody.from_file
+#: <supportfem.bodies.triangulated.TriangulatedBody.from_file>` (same parameters).
+read_body = TriangulatedBody.from_file
 
 
 def write_body(
     body: TriangulatedBody, path: str | Path, *, file_format: str | None = None, binary: bool = False
 ) -> None:
-    """Write ``body`` (coordinates in metres) to ``path``; the format follows the extension.
-
-    ``tissue_thickness`` is written as point data for formats that keep it (VTU, VTK). STL is
-    written as ASCII (full precision) unless ``binary=True`` (single precision, ~1e-8 relative).
-    """
-    import meshio
-
+    """Write ``body`` (coordinates in metres) to ``path``: :meth:`TriangulatedBody.to_file
+    <supportfem.bodies.triangulated.TriangulatedBody.to_file>`."""
     if not isinstance(body, TriangulatedBody):
         raise fail("body", "a TriangulatedBody", type(body).__name__)
-    p = Path(path)
-    point_data: dict[str, Any] = {}
-    if body.tissue_thickness is not None and p.suffix.lower() in (".vtu", ".vtk"):
-        point_data["tissue_thickness"] = np.asarray(body.tissue_thickness)
-    tri = np.asarray(body.triangles, dtype=np.int32 if p.suffix.lower() == ".ply" else np.int64)
-
-    extra: dict[str, Any] = {"binary": bool(binary)} if (file_format or p.suffix.lower().lstrip(".")) == "stl" else {}
-
-    def _write() -> None:
-        meshio.write_points_cells(
-            p, np.asarray(body.vertices), [("triangle", tri)], point_data=point_data, file_format=file_format, **extra
-        )
-
-    _call_meshio(p, "write", _write)
+    body.to_file(path, file_format=file_format, binary=binary)
 
 
 # ---------------------------------------------------------------------- orientation helpers

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,10 +50,8 @@ from numpy.typing import NDArray
 from .._validation import check_real, fail
 from . import growth
 from .growth import LEVELS
+from .posture import PostureState, Skeleton, posed_vertices, resolve_posture
 from .triangulated import TriangulatedBody
-
-if TYPE_CHECKING:
-    from .posture import PostureState, Skeleton
 
 __all__ = ["PregnantTorso"]
 
@@ -577,11 +575,22 @@ class PregnantTorso(TriangulatedBody):
     # ---------------------------------------------------------------- postures
     @property
     def skeleton(self) -> Skeleton:
-        """The skinning skeleton of this torso (:class:`~supportfem.bodies.posture.Skeleton`)."""
-        from .posture import Skeleton
-
+        """The skinning skeleton of this torso (:class:`~supportfem.bodies.posture.Skeleton`), from its levels."""
         if "skeleton" not in self._cache:
-            self._cache["skeleton"] = Skeleton.for_torso(self)
+            z = self.levels
+            shape = self._shape
+
+            def back(zz: float) -> float:
+                return float(shape.xy(np.array([-0.5 * np.pi]), np.array([zz]))[1][0])
+
+            self._cache["skeleton"] = Skeleton.from_levels(
+                z,
+                back_y=(back(z["lumbosacral"]), back(z["thoracolumbar"])),
+                front_y=float(shape.front_y(np.asarray(z["hip_crease"]), with_bulge=False)),
+                centre_y=float(shape.centre_y(np.asarray(z["symphysis"]))),
+                spine_depth=0.07 * shape.k,
+                hip_split=0.04 * shape.k,
+            )
         skel: Skeleton = self._cache["skeleton"]
         return skel
 
@@ -592,8 +601,6 @@ class PregnantTorso(TriangulatedBody):
         :class:`~supportfem.bodies.posture.PostureState`; ``check_range`` rejects states
         outside the documented joint ranges (:data:`~supportfem.bodies.posture.JOINT_RANGES`).
         """
-        from .posture import posed_vertices, resolve_posture
-
         state = resolve_posture(posture, check_range=check_range)
         v = posed_vertices(self, state)
         body = self.with_vertices(v, check=False)

@@ -33,12 +33,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_array, check_int, check_positive, check_real, fail
-from ..errors import InvalidInputError
+from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
+from ..errors import InvalidInputError, MeshReadError
 from ..materials.tissue import SoftTissueContact
 from ..query._closest import ClosestPointIndex, FacetHit
 from ..query._smooth import barycentric_gradients, smooth_query, vertex_normals
-from ._meshinput import checked_landmarks, checked_regions, checked_thickness, checked_triangles
+from ._meshfile import UNITS, read_surface, write_surface
+from ._meshinput import MAX_COORDINATE, checked_landmarks, checked_regions, checked_thickness, checked_triangles
 from ._meshinput import frozen as _frozen
 from ._primitives import _icosphere, cylinder_mesh
 from ._sections import polygon_area, resample_from_back, section_loops
@@ -50,10 +51,6 @@ __all__ = ["MAX_COORDINATE", "Topology", "TriangulatedBody", "merge_vertices"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-
-#: Largest vertex coordinate [m] of a body surface: no body lies further than 1000 km from the
-#: origin, and beyond it areas and closest-point queries overflow (a corrupt file does).
-MAX_COORDINATE = 1e6
 
 
 class TriangulatedBody:
@@ -456,18 +453,87 @@ class TriangulatedBody:
     # ------------------------------------------------------------------ files
     @classmethod
     def from_file(
-        cls, path: str | Path, *, units: str = "m", check: bool = True, orient: bool = True, **kwargs: Any
+        cls,
+        path: str | Path,
+        *,
+        units: str = "m",
+        check: bool = True,
+        orient: bool = True,
+        merge_tolerance: float | None = None,
+        file_format: str | None = None,
+        thickness_field: str = "tissue_thickness",
+        tissue_thickness: float | None = None,
+        tissue: SoftTissueContact | None = None,
+        name: str | None = None,
     ) -> TriangulatedBody:
-        """Read a body scan (OBJ, STL, PLY, VTU, ...); see :func:`supportfem.bodies.scans.read_body`."""
-        from .scans import read_body
+        """Read a closed body surface from a mesh file.
 
-        return read_body(path, units=units, check=check, orient=orient, **kwargs)
+        Parameters
+        ----------
+        path
+            File to read (format from the extension unless ``file_format`` is given).
+        units
+            Length unit of the file: ``"m"``, ``"cm"`` or ``"mm"``; coordinates are scaled to metres.
+        check
+            Check the surface (closed, manifold, oriented, no degenerate triangle, plausible size).
+        orient
+            Repair an inconsistent or inward orientation instead of refusing it.
+        merge_tolerance
+            Vertices closer than this [m, after scaling] are merged; default ``1e-9`` × the
+            bounding-box diagonal. Vertex order (first occurrences) is preserved.
+        file_format
+            meshio format name, to override the extension.
+        thickness_field
+            Name of a point-data field read as ``tissue_thickness`` [file units] if present.
+        tissue_thickness
+            A uniform skin + subcutaneous-fat thickness [m] under the whole scan (used instead of the
+            file's field). A scan with a thickness, from either, is soft: its
+            :attr:`~supportfem.bodies.triangulated.TriangulatedBody.tissue` is the default contact law
+            of :func:`supportfem.solve_wearing`; without one it is rigid.
+        tissue
+            The soft-tissue law of that layer (default
+            :class:`~supportfem.materials.tissue.SoftTissueContact`); needs a thickness.
+        name
+            Body name (default: the file stem).
 
-    def to_file(self, path: str | Path) -> None:
-        """Write the surface (format from the extension); see :func:`supportfem.bodies.scans.write_body`."""
-        from .scans import write_body
+        Raises
+        ------
+        MeshReadError
+            The file is missing, malformed, holds no triangles, non-finite coordinates, or a
+            surface that is open, non-manifold, degenerate or (with ``orient=False``) misoriented.
+        InvalidInputError
+            Bad arguments, or a body size implausible for ``units``.
+        """
+        check_choice(units, "units", UNITS)
+        if tissue_thickness is not None:
+            check_positive(tissue_thickness, "tissue_thickness")
+        if tissue is not None and not isinstance(tissue, SoftTissueContact):
+            raise fail("tissue", "a SoftTissueContact or None", type(tissue).__name__)
+        p = Path(path)
+        pts, tri, thickness = read_surface(
+            p, units=units, check=check, merge_tolerance=merge_tolerance, file_format=file_format,
+            thickness_field=thickness_field, tissue_thickness=tissue_thickness)
+        label = p.stem if name is None else str(name)
+        if not check:
+            return _file_body(p, pts, tri, thickness, tissue, label)
+        body = _file_body(p, pts, tri, thickness, tissue, label)
+        _check_file_surface(body, p, orient)
+        if not body.is_oriented():
+            body = body.oriented()
+        try:
+            return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, tissue=tissue, name=label,
+                                    check=True)
+        except InvalidInputError as exc:
+            raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
 
-        write_body(self, path)
+    def to_file(self, path: str | Path, *, file_format: str | None = None, binary: bool = False) -> None:
+        """Write the surface (coordinates in metres) to ``path``; the format follows the extension.
+
+        ``tissue_thickness`` is written as point data for formats that keep it (VTU, VTK). STL is
+        written as ASCII (full precision) unless ``binary=True`` (single precision, ~1e-8 relative).
+        """
+        write_surface(path, self.vertices, self.triangles, self.tissue_thickness, file_format=file_format,
+                      binary=binary)
 
     # ------------------------------------------------------------------ test bodies
     @classmethod
@@ -524,3 +590,36 @@ class TriangulatedBody:
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""
         return f"TriangulatedBody{label}({self.n_vertices} vertices, {self.n_triangles} triangles)"
+
+
+def _file_body(
+    path: Path,
+    pts: FloatArray,
+    tri: IntArray,
+    thickness: FloatArray | None,
+    tissue: SoftTissueContact | None,
+    label: str,
+) -> TriangulatedBody:
+    try:
+        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
+    except InvalidInputError as exc:
+        raise MeshReadError(f"Could not use the surface file '{path}': {exc}") from exc
+
+
+def _check_file_surface(body: TriangulatedBody, path: Path, orient: bool) -> None:
+    topo = body.topology
+    if np.any(topo.edge_count > 2) or np.any(topo.edge_count == 1):
+        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
+    areas = body.face_areas
+    tiny = np.flatnonzero(areas <= 1e-12 * body.scale**2)
+    if len(tiny):
+        f = int(tiny[0])
+        raise MeshReadError(
+            f"Could not use the surface file '{path}': triangle {f} = {body.triangles[f].tolist()} is "
+            f"degenerate (area {areas[f]:.3g} m², {len(tiny)} such triangles)."
+        )
+    if not orient and not body.is_oriented():
+        why = topo.first_problem() or f"the normals point inward (signed volume {body.volume():.4g} m³)."
+        raise MeshReadError(
+            f"Could not use the surface file '{path}' with orient=False: {why} Pass orient=True to repair it."
+        )
