@@ -7,7 +7,7 @@ tables (:mod:`~supportfem.io.tables`) and gathers the file functions in one plac
 """
 
 from ..bodies.scans import read_body, write_body
-from ..materials.csv_import import curve_from_csv
+from ..materials.curves import curve_from_csv
 from .tables import COLUMNS, SUMMARY_METRICS, ComparisonTable, read_records, records_to_rows, write_vtu
 
 __all__ = [

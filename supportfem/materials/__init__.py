@@ -1,8 +1,7 @@
 """Fabric mechanics: tensile curves, membrane laws, contact laws, graded fields, a fabric library."""
 
 from .contact_law import NormalContactLaw, PenaltyContact
-from .csv_import import curve_from_csv
-from .curves import TensileCurve, log_poisson_ratio
+from .curves import TensileCurve, curve_from_arrays, curve_from_csv, log_poisson_ratio
 from .elastic_field import ElasticField
 from .fabric import Fabric
 from .fitting import ClosedFormCurve, FitBoundWarning, FitResult, fit_closed_form
@@ -11,7 +10,6 @@ from .library import FABRIC_NAMES, FABRICS, library_fabric
 from .membrane import SLACK, TAUT, WRINKLED, IsotropicCurveLaw, MembraneLaw
 from .orthotropic import OrthotropicCurveLaw
 from .strip_test import StripTest, simulate_strip_test
-from .tensile_record import curve_from_arrays
 from .tissue import SoftTissueContact
 
 __all__ = [

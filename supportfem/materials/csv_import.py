@@ -19,46 +19,33 @@ from numpy.typing import NDArray
 
 from .._validation import fail
 from ..errors import InvalidInputError
-from .curves import TensileCurve
-from .tensile_record import FORCE_UNITS, LENGTH_UNITS, STRAIN_UNITS, Rows, curve_from_arrays
+from .tensile_record import Rows
 
-__all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "curve_from_arrays", "curve_from_csv"]
+__all__ = ["read_columns"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def curve_from_csv(
+def read_columns(
     path: str | Path,
     *,
     force_column: str | int,
-    specimen_width: float,
     strain_column: str | int | None = None,
     extension_column: str | int | None = None,
-    gauge_length: float | None = None,
     cycle_column: str | int | None = None,
     transverse_strain_column: str | int | None = None,
-    force_unit: str = "N",
-    extension_unit: str = "mm",
-    strain_unit: str = "%",
-    cycle: int | None = None,
-    branch: str = "unloading",
-    relaxation: float = 0.0,
-    extrapolation: str = "linear",
-    name: str | None = None,
     delimiter: str | None = None,
     decimal: str = ".",
-    zero_force_tolerance: float | None = None,
-    reversal_tolerance: float = 0.01,
-) -> TensileCurve:
-    """A :class:`TensileCurve` from a tensile tester's CSV export (see the module docstring).
+) -> tuple[dict[str, FloatArray], Rows]:
+    """The numeric columns of a tensile tester's CSV export, and where each row came from.
 
     Columns are chosen by header name (case-insensitive, surrounding spaces/quotes ignored)
     or by 0-based index. Metadata lines above the header and a units line below it are
     skipped; the delimiter (``,``, ``;`` or tab) is detected unless given; ``decimal=","``
-    reads European exports. Strains default to ``strain_unit="%"``, as testers export them.
-    All other options are those of
-    :func:`~supportfem.materials.tensile_record.curve_from_arrays`.
+    reads European exports. Returns ``{"force", "strain", "extension", "cycle", "transverse"}``
+    (the columns asked for, (n,) values in file units) and the :class:`Rows` that name the file
+    line of every value in error messages.
     """
     p = Path(path)
     if not p.is_file():
@@ -80,27 +67,7 @@ def curve_from_csv(
         wanted["transverse"] = transverse_strain_column
     header_row, index, names = _locate_columns(table, wanted, p)
     data, line_no = _read_numbers(table, header_row, index, names, decimal)
-    rows = Rows(line_no, names)
-    return curve_from_arrays(
-        data["force"],
-        specimen_width=specimen_width,
-        strain=data.get("strain"),
-        extension=data.get("extension"),
-        gauge_length=gauge_length,
-        force_unit=force_unit,
-        extension_unit=extension_unit,
-        strain_unit=strain_unit,
-        cycle_index=data.get("cycle"),
-        cycle=cycle,
-        branch=branch,
-        relaxation=relaxation,
-        extrapolation=extrapolation,
-        name=p.stem if name is None else name,
-        zero_force_tolerance=zero_force_tolerance,
-        reversal_tolerance=reversal_tolerance,
-        transverse_strain=data.get("transverse"),
-        _rows=rows,
-    )
+    return data, Rows(line_no, names)
 
 
 def _sniff(lines: Sequence[str], decimal: str) -> str:

@@ -15,7 +15,6 @@ relaxation).
 
 from __future__ import annotations
 
-import math
 import warnings
 from pathlib import Path
 from typing import Any
@@ -26,25 +25,15 @@ from scipy.interpolate import PchipInterpolator
 
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
+from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, validate_points
+from ._pieces import _Pieces, _power_sums
+from .csv_import import read_columns
+from .tensile_record import BranchPoints, branch_points
 
-__all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "TensileCurve"]
+__all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "TensileCurve", "curve_from_arrays",
+           "curve_from_csv", "log_poisson_ratio"]
 
 FloatArray = NDArray[np.float64]
-
-#: Largest engineering strain [-] a tensile curve may reach (500 %). Elastic knits break at
-#: roughly 100–400 % elongation, so a curve beyond it is almost surely in percent (0…50 for
-#: 0…50 %); it is refused with that hint instead of being read as a strain of 50.
-MAX_STRAIN = 5.0
-
-#: Smallest strain step between data points, relative to the largest strain: testers resolve
-#: ~1e-5 strain, and points far closer than this make the interpolant's slopes overflow.
-MIN_STRAIN_STEP = 1e-9
-
-#: Largest force per width [N/m] a curve may reach: a steel sheet 1 m thick at yield carries
-#: ~1e9 N/m, belt knits ~1e2–1e4 N/m; far larger numbers are a unit mistake (and overflow the
-#: interpolant's slopes).
-MAX_FORCE_PER_WIDTH = 1e9
-
 
 class TensileCurve:
     """A measured (or representative) uniaxial curve ``N(ε)`` [N/m].
@@ -88,7 +77,7 @@ class TensileCurve:
     ) -> None:
         eps = check_array(strain, "strain", ndim=1)
         force = check_array(force_per_width, "force_per_width", ndim=1)
-        _validate_points(eps, force, branch)
+        validate_points(eps, force, branch)
         self.branch = check_choice(branch, "branch", ("loading", "unloading"))
         self.extrapolation = check_choice(extrapolation, "extrapolation", ("linear", "raise"))
         self.name = str(name)
@@ -145,15 +134,13 @@ class TensileCurve:
         residual-strain (re-gauging) and relaxation handling, and every option, are described
         in :mod:`supportfem.materials.tensile_record`.
         """
-        from .tensile_record import curve_from_arrays
-
-        return curve_from_arrays(
+        return cls._from_points(branch_points(
             force, specimen_width=specimen_width, strain=strain, extension=extension, gauge_length=gauge_length,
             force_unit=force_unit, extension_unit=extension_unit, strain_unit=strain_unit, cycle_index=cycle_index,
             cycle=cycle, branch=branch, relaxation=relaxation, extrapolation=extrapolation, name=name,
             zero_force_tolerance=zero_force_tolerance, reversal_tolerance=reversal_tolerance,
             transverse_strain=transverse_strain,
-        )
+        ))
 
     @classmethod
     def from_csv(
@@ -187,15 +174,26 @@ class TensileCurve:
         is in metres. The default is the unloading branch of the last cycle. See
         :mod:`supportfem.materials.csv_import` and :mod:`supportfem.materials.tensile_record`.
         """
-        from .csv_import import curve_from_csv
-
-        return curve_from_csv(
-            path, force_column=force_column, specimen_width=specimen_width, strain_column=strain_column,
-            extension_column=extension_column, gauge_length=gauge_length, cycle_column=cycle_column,
-            transverse_strain_column=transverse_strain_column, force_unit=force_unit,
-            extension_unit=extension_unit, strain_unit=strain_unit, cycle=cycle, branch=branch,
-            relaxation=relaxation, extrapolation=extrapolation, name=name, delimiter=delimiter, decimal=decimal,
+        data, rows = read_columns(
+            path, force_column=force_column, strain_column=strain_column, extension_column=extension_column,
+            cycle_column=cycle_column, transverse_strain_column=transverse_strain_column, delimiter=delimiter,
+            decimal=decimal,
+        )
+        return cls._from_points(branch_points(
+            data["force"], specimen_width=specimen_width, strain=data.get("strain"), extension=data.get("extension"),
+            gauge_length=gauge_length, force_unit=force_unit, extension_unit=extension_unit, strain_unit=strain_unit,
+            cycle_index=data.get("cycle"), cycle=cycle, branch=branch, relaxation=relaxation,
+            extrapolation=extrapolation, name=Path(path).stem if name is None else name,
             zero_force_tolerance=zero_force_tolerance, reversal_tolerance=reversal_tolerance,
+            transverse_strain=data.get("transverse"), _rows=rows,
+        ))
+
+    @classmethod
+    def _from_points(cls, points: BranchPoints) -> TensileCurve:
+        return cls(
+            points.strain, points.force_per_width, branch=points.branch, extrapolation=points.extrapolation,
+            name=points.name, residual_strain=points.residual_strain, relaxation=points.relaxation,
+            cycle=points.cycle, transverse_strain=points.transverse_strain,
         )
 
     # -- evaluation -----------------------------------------------------------------
@@ -339,77 +337,6 @@ class TensileCurve:
     __hash__ = None  # type: ignore[assignment]
 
 
-class _Pieces:
-    """Breakpoints and coefficient tables of piecewise polynomials sharing them (scipy ``PPoly``).
-
-    :meth:`evaluate` gives the same numbers as calling the ``PPoly`` objects (the same interval
-    search and the same power sums, from the constant term up), with one interval search and one
-    power sum for all of them and without scipy's per-call overhead.
-    """
-
-    #: from this many points on the interval is found from a uniform bucket table, not by bisection
-    BUCKETS_FROM = 2000
-
-    def __init__(self, x: FloatArray, coefs: tuple[FloatArray, ...]) -> None:
-        self.x = np.ascontiguousarray(x, dtype=float)
-        self.orders = tuple(int(c.shape[0]) for c in coefs)
-        # table[r, i]: one row per coefficient (each polynomial's in ascending powers), one column per interval
-        self.table = np.ascontiguousarray(np.concatenate([np.asarray(c, dtype=float)[::-1] for c in coefs]))
-        self.last = len(self.x) - 2
-        self.interior = self.x[1:-1].copy()
-        span = float(self.x[-1] - self.x[0])
-        h = float(np.min(np.diff(self.x)))
-        nb = math.ceil(span / h) + 1 if h > 0.0 else 0
-        self.inv_width = 0.0
-        self.lookup = np.zeros(1, dtype=np.intp)
-        if 0 < nb <= 8192:
-            # bucket b = floor((ε − x0) / h) holds at most one breakpoint: its interval is that of the
-            # bucket's start or the next one (the comparisons below make the result exact)
-            self.inv_width = 1.0 / h
-            starts = self.x[0] + h * np.arange(nb + 2)
-            self.lookup = np.clip(np.searchsorted(self.x, starts, side="right") - 1, 0, self.last).astype(np.intp)
-
-    def interval(self, e: FloatArray) -> NDArray[np.intp]:
-        """Index ``i`` with ``x[i] <= e < x[i + 1]`` (the last interval closed) for ``e`` (n,) in [x0, x_end]."""
-        x = self.x
-        if self.inv_width > 0.0 and e.size >= self.BUCKETS_FROM:
-            with np.errstate(invalid="ignore"):  # NaN rows: any bucket (the result stays NaN)
-                b = ((e - x[0]) * self.inv_width).astype(np.intp)
-            i: NDArray[np.intp] = np.asarray(self.lookup.take(b, mode="clip"), dtype=np.intp)
-            np.subtract(i, e < x.take(i), out=i)
-            np.add(i, e >= x.take(i + 1, mode="clip"), out=i)
-            np.minimum(i, self.last, out=i)
-            np.maximum(i, 0, out=i)
-            return i
-        # the count of interior breakpoints ≤ e: in [0, last] already (below x0: 0, at x_end: last)
-        return np.searchsorted(self.interior, e, side="right")
-
-    def evaluate(self, e: FloatArray) -> list[FloatArray]:
-        """The polynomials at ``e`` (n,) within the breakpoints."""
-        i = self.interval(e)
-        return _power_sums(self.table, self.orders, i, e - self.x[i])
-
-
-def _power_sums(table: FloatArray, orders: tuple[int, ...], i: NDArray[np.intp], s: FloatArray) -> list[FloatArray]:
-    """``Σ_k c_k s^k`` of each polynomial (rows of ``table`` by ``orders``) on the intervals ``i``.
-
-    Summed from the constant term up with ``s^k`` by repeated products, as scipy's ``PPoly``.
-    """
-    g: FloatArray = np.take(table, i, axis=1)
-    powers = [s]
-    for _ in range(max(orders) - 2):
-        powers.append(powers[-1] * s)
-    out = []
-    row = 0
-    for k in orders:
-        res: FloatArray = g[row]
-        for kp in range(1, k):
-            res = res + g[row + kp] * powers[kp - 1]
-        out.append(res)
-        row += k
-    return out
-
-
 class JoinedCurves:
     """Several curves evaluated at once (for the laws' inner loops on small arrays).
 
@@ -471,46 +398,6 @@ class JoinedCurves:
         return u, n, dn
 
 
-def _validate_points(eps: FloatArray, force: FloatArray, branch: str) -> None:
-    if len(eps) < 3:
-        raise fail("strain", "at least 3 data points", f"{len(eps)} points")
-    if len(force) != len(eps):
-        raise fail("force_per_width", f"an array of the same length as 'strain' ({len(eps)})", f"length {len(force)}")
-    if abs(eps[0]) > 1e-12 or abs(force[0]) > 1e-12 * max(1.0, float(np.max(np.abs(force)))):
-        raise fail("strain", "a curve starting at (0, 0)", f"first point ({eps[0]:g}, {force[0]:g})")
-    if eps[-1] > MAX_STRAIN:
-        expected = f"engineering strains as fractions, at most {MAX_STRAIN:g} ({100 * MAX_STRAIN:.0f} %)"
-        raise InvalidInputError(
-            f"{fail('strain', expected, f'strains up to {eps[-1]:g}')}"
-            " They look like percentages: divide them by 100, or read the record with "
-            "TensileCurve.from_arrays(..., strain_unit='%')."
-        )
-    steps = np.diff(eps)
-    if np.any(steps <= 0.0):
-        row = int(np.argmax(steps <= 0.0)) + 1
-        raise fail("strain", "strictly increasing", f"strain[{row}] = {eps[row]:g} after {eps[row - 1]:g}")
-    if np.any(steps < MIN_STRAIN_STEP * eps[-1]):
-        row = int(np.argmax(steps < MIN_STRAIN_STEP * eps[-1])) + 1
-        raise fail("strain", f"points at least {MIN_STRAIN_STEP:g} x the largest strain apart (closer ones are "
-                   "duplicates: drop them)", f"strain[{row}] = {eps[row]:.17g} after {eps[row - 1]:.17g}")
-    if np.any(force < 0.0):
-        row = int(np.argmax(force < 0.0))
-        raise fail("force_per_width", "non-negative", f"force_per_width[{row}] = {force[row]:g}")
-    dforce = np.diff(force)
-    if np.any(dforce < 0.0):
-        row = int(np.argmax(dforce < 0.0)) + 1
-        raise fail(
-            "force_per_width",
-            f"non-decreasing with strain on the {branch} branch",
-            f"force_per_width[{row}] = {force[row]:g} after {force[row - 1]:g}",
-        )
-    if force[-1] <= 0.0:
-        raise fail("force_per_width", "a curve with a positive force", "all zeros")
-    if force[-1] > MAX_FORCE_PER_WIDTH:
-        raise fail("force_per_width", f"forces per width in N/m of at most {MAX_FORCE_PER_WIDTH:g} (belt knits carry "
-                   "1e2-1e4 N/m; check the force unit and the specimen width)", f"a largest force of {force[-1]:g}")
-
-
 def log_poisson_ratio(axial_strain: ArrayLike, transverse_strain: ArrayLike) -> float:
     """Log-strain Poisson ratio ``ν`` with ``ln λ_t = −ν ln λ_a``, least squares through 0.
 
@@ -536,3 +423,10 @@ def log_poisson_ratio(axial_strain: ArrayLike, transverse_strain: ArrayLike) -> 
     la = np.log1p(a[keep])
     lt = np.log1p(t[keep])
     return float(-np.dot(la, lt) / np.dot(la, la))
+
+
+#: A curve from the raw record of a strip test: :meth:`TensileCurve.from_arrays` (same parameters).
+curve_from_arrays = TensileCurve.from_arrays
+
+#: A curve from a tensile tester's CSV export: :meth:`TensileCurve.from_csv` (same parameters).
+curve_from_csv = TensileCurve.from_csv

@@ -1,7 +1,8 @@
 """Tensile-test records → :class:`TensileCurve`: units, cycles, branches, residual strain, relaxation.
 
 The CSV reader (:mod:`~supportfem.materials.csv_import`) and :meth:`TensileCurve.from_arrays`
-both end here.
+both end here: :func:`branch_points` returns the re-gauged points of one branch, and the curve is
+built from them.
 
 What happens to a record, in order
 ----------------------------------
@@ -46,14 +47,16 @@ What happens to a record, in order
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
-from .curves import MAX_STRAIN, TensileCurve
+from ._curve_points import MAX_STRAIN
 
-__all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "Rows", "curve_from_arrays"]
+__all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "BranchPoints", "Rows", "branch_points"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -62,6 +65,27 @@ FORCE_UNITS = {"N": 1.0, "mN": 1e-3, "cN": 1e-2, "daN": 10.0, "kN": 1e3, "gf": 9
                "lbf": 4.4482216152605}
 LENGTH_UNITS = {"um": 1e-6, "µm": 1e-6, "mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254}
 STRAIN_UNITS = {"%": 1e-2, "fraction": 1.0}
+
+
+@dataclass(frozen=True)
+class BranchPoints:
+    """One branch of a record, re-gauged: what a :class:`~supportfem.materials.curves.TensileCurve` is built from.
+
+    ``strain`` (n,) [-] and ``force_per_width`` (n,) [N/m] start at (0, 0); ``transverse_strain``
+    (n,) [-] or ``None``; ``residual_strain`` the zero-force strain removed by re-gauging;
+    ``relaxation`` the force loss applied; ``cycle`` the 1-based cycle; ``branch``,
+    ``extrapolation`` and ``name`` are passed to the curve.
+    """
+
+    strain: FloatArray
+    force_per_width: FloatArray
+    branch: str
+    extrapolation: str
+    name: str
+    residual_strain: float
+    relaxation: float
+    cycle: int
+    transverse_strain: FloatArray | None
 
 
 class Rows:
@@ -80,7 +104,7 @@ class Rows:
         return f"column '{col}', data row {i + 1} (file line {int(self.lines[i])})"
 
 
-def curve_from_arrays(
+def branch_points(
     force: ArrayLike,
     *,
     specimen_width: float,
@@ -100,8 +124,11 @@ def curve_from_arrays(
     reversal_tolerance: float = 0.01,
     transverse_strain: ArrayLike | None = None,
     _rows: Rows | None = None,
-) -> TensileCurve:
-    """A :class:`TensileCurve` from the raw record of a strip test (see the module docstring).
+) -> BranchPoints:
+    """The re-gauged points of one branch of the raw record of a strip test (see the module docstring).
+
+    :meth:`TensileCurve.from_arrays <supportfem.materials.curves.TensileCurve.from_arrays>` and
+    :meth:`~supportfem.materials.curves.TensileCurve.from_csv` build the curve from them.
 
     Parameters
     ----------
@@ -197,9 +224,9 @@ def curve_from_arrays(
         tk = t_seg[keep]
         tr_sel = np.concatenate([[0.0], tk]) if shifted_first else tk.copy()
         tr_sel[0] = 0.0
-    return TensileCurve(
-        e_new, n, branch=branch, extrapolation=extrapolation, name=name, residual_strain=float(x0),
-        relaxation=relax, cycle=int(label), transverse_strain=tr_sel,
+    return BranchPoints(
+        strain=e_new, force_per_width=n, branch=branch, extrapolation=extrapolation, name=name,
+        residual_strain=float(x0), relaxation=relax, cycle=int(label), transverse_strain=tr_sel,
     )
 
 
