@@ -30,7 +30,7 @@ from .curves import TensileCurve
 from .strip_test import frame_matrix
 
 if TYPE_CHECKING:
-    from .orthotropic import OrthotropicTaut
+    from ._orthotropic_taut import OrthotropicTaut
 
 __all__ = ["shear_curve_from_bias"]
 
@@ -40,7 +40,7 @@ FloatArray = NDArray[np.float64]
 def shear_curve_from_bias(taut: OrthotropicTaut, bias: TensileCurve, *, angle: float = math.pi / 4) -> TensileCurve:
     """``τ(γ)`` [N/m vs rad] such that the bias strip test of ``taut`` + Ψ reproduces ``bias``.
 
-    ``taut`` is an :class:`~supportfem.materials.orthotropic.OrthotropicTaut` with orientation 0
+    ``taut`` is an :class:`~supportfem.materials._orthotropic_taut.OrthotropicTaut` with orientation 0
     (its own shear term is ignored: only ``strains`` and ``normal`` are used).
     """
     t = frame_matrix(angle)

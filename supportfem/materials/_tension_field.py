@@ -34,7 +34,7 @@ Hessian of ``W``; the verification suite checks the result against a brute-force
 Evaluation: the taut energy is a function of :class:`~supportfem.materials._jet.Jet` s; one that
 also has the plain-array methods ``derivatives(c) -> (W, ∂W/∂c, ∂²W/∂c²)`` and
 ``line(c, m, β) -> (f, f_β, f_ββ)`` of ``f(β) = W(c + β m)`` (the orthotropic law's
-:class:`~supportfem.materials.orthotropic.OrthotropicTaut`) is evaluated through them instead,
+:class:`~supportfem.materials._orthotropic_taut.OrthotropicTaut`) is evaluated through them instead,
 without the jets' per-operation overhead. Every point iterates on its own: both starts are
 solved in one batch, the working arrays shrink to the points still iterating, and the energy
 at the accepted Newton point is kept for the minimum test and the tangent (no re-evaluation).
