@@ -49,22 +49,53 @@ goes to the tree, so the answers stay exact whatever the mesh.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from ._bounds import _dot, _edge_ratio_min, _limit, _separation
 from ._kernels import _dist2
 
-if TYPE_CHECKING:
-    from ._closest import ClosestPointIndex
-
-__all__ = ["LocalCertificate"]
+__all__ = ["IndexData", "LocalCertificate"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
+
+
+class IndexData(Protocol):
+    """What a certificate reads of its index (:class:`~supportfem.query._closest.ClosestPointIndex` has it all)."""
+
+    @property
+    def vertices(self) -> FloatArray: ...
+    @property
+    def triangles(self) -> IntArray: ...
+    @property
+    def n_triangles(self) -> int: ...
+    @property
+    def unit_normal(self) -> FloatArray: ...
+    @property
+    def pre(self) -> FloatArray: ...
+    @property
+    def samples(self) -> FloatArray: ...
+    @property
+    def n_samples(self) -> int: ...
+    @property
+    def sample_of_vertex(self) -> IntArray: ...
+    @property
+    def weight(self) -> FloatArray: ...
+    @property
+    def lift_w(self) -> float: ...
+    @property
+    def tree(self) -> cKDTree: ...
+    @property
+    def pad(self) -> int: ...
+    @property
+    def ring_pad(self) -> IntArray: ...
+    @property
+    def has_overflow(self) -> BoolArray: ...
 
 # (tangent-ball radius in units of the cap, lifted samples inspected) per attempt
 _ATTEMPTS = ((1.0, 64), (1.0, 192), (0.5, 192))
@@ -78,7 +109,7 @@ _SLOT_TOL = 1e-5  # relative allowance for the float32 ring-slot bounds  # relat
 
 
 class LocalCertificate:
-    """Face rings and cached clearances of a :class:`ClosestPointIndex`.
+    """Face rings and cached clearances of a closest-point index (:class:`IndexData`).
 
     Parameters
     ----------
@@ -88,7 +119,7 @@ class LocalCertificate:
         Median enclosing radius of the triangles [m] (sets the cap ``R``).
     """
 
-    def __init__(self, index: ClosestPointIndex, median_radius: float) -> None:
+    def __init__(self, index: IndexData, median_radius: float) -> None:
         self.index = index
         m = index.n_triangles
         v, t = index.vertices, index.triangles
