@@ -23,7 +23,7 @@ SEQUENCES = ("walking", "turning", "sit_to_stand", "day")
 
 def add_parser(sub: Any) -> None:
     """Register the ``motion`` subcommand on the subparsers ``sub`` of the main parser."""
-    from .cli import _body_options
+    from ._cli_options import _body_options
 
     m = sub.add_parser(
         "motion", help="wear reference schemes through a posture sequence (walking, turning, sit_to_stand, day)",
@@ -98,7 +98,7 @@ def _figure(results: dict[str, Any], path: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``supportfem motion``; returns the exit code."""
-    from .cli import _SCHEMES, _BadInput, _settings, _torso_and_designs
+    from ._cli_options import _SCHEMES, _BadInput, _settings, _torso_and_designs
     from .motion import design_motion
 
     s = _settings(args)

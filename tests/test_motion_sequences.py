@@ -54,7 +54,7 @@ def test_motion_command_refuses_bad_options(argv: list[str], message: str, capsy
 
 def test_motion_command_writes_table_series_and_figure(tmp_path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
     """The command end to end with a small stand-in for the torso run (a belt on a turning cylinder)."""
-    import supportfem.cli as cli
+    import supportfem._cli_options as cli_options
     import supportfem.motion as motion
 
     body = sf.TriangulatedBody.cylinder(0.12, 0.3, 36, 12, bottom=-0.15)
@@ -71,7 +71,7 @@ def test_motion_command_writes_table_series_and_figure(tmp_path, monkeypatch, ca
                                element_size=0.02, height=-0.03, phases=seq.phase_labels()[:n],
                                journal=kw["journal"], fresh=kw["fresh"])
 
-    monkeypatch.setattr(cli, "_torso_and_designs", lambda args, res: ("torso", {"uniform": "u", "gradient": "g"}))
+    monkeypatch.setattr(cli_options, "_torso_and_designs", lambda args, res: ("torso", {"uniform": "u", "gradient": "g"}))
     monkeypatch.setattr(motion, "design_motion", fake)
     out = tmp_path / "m"
     code = main(["motion", "--quick", "--scheme", "uniform,gradient", "--sequence", "day", "--duration", "0.5",

@@ -404,7 +404,7 @@ def test_an_interrupted_run_drops_the_queued_solves_of_its_pool() -> None:
     import time
     from concurrent.futures import ProcessPoolExecutor
 
-    from supportfem.cli import close_executor
+    from supportfem.study import close_executor
 
     pool = ProcessPoolExecutor(max_workers=1)
     futures = [pool.submit(time.sleep, 2.0) for _ in range(8)]

@@ -83,8 +83,8 @@ def run(args: argparse.Namespace) -> int:
         journal.unlink()
     A, b = space.constraints()
     t0 = time.perf_counter()
-    from ..cli import close_executor
     from ..study import process_pool
+    from ..study.executors import close_executor
 
     executor = process_pool(args.jobs) if args.jobs > 1 else None
     interrupted = True

@@ -10,12 +10,21 @@
 
 from ..metrics.support import support_target_mask
 from .compare import DEFAULT_POSTURES, compare_population, compare_schemes, default_designs
-from .executors import SerialExecutor, StudyTask, dask_executor, process_pool, run_task, state_file_stem
+from .executors import (
+    SerialExecutor,
+    StudyTask,
+    close_executor,
+    dask_executor,
+    process_pool,
+    run_task,
+    state_file_stem,
+)
 
 __all__ = [
     "DEFAULT_POSTURES",
     "SerialExecutor",
     "StudyTask",
+    "close_executor",
     "compare_population",
     "compare_schemes",
     "dask_executor",

@@ -46,6 +46,7 @@ from ..io.tables import ComparisonTable, records_to_rows
 from ..journal import Journal
 from ..materials.fabric import Fabric
 from ..metrics.comfort import DEFAULT, ComfortParameters
+from ..metrics.support import support_target_mask
 from .executors import (
     SerialExecutor,
     StudyTask,
@@ -56,7 +57,6 @@ from .executors import (
     process_pool,
     run_task,
     state_file_stem,
-    support_target_mask,
 )
 from .settings import TORSO_FIELDS, open_study_journal, study_settings
 

@@ -36,7 +36,7 @@ from ..metrics.comfort import DEFAULT, ComfortParameters
 from ..metrics.support import support_target_mask
 
 __all__ = ["SerialExecutor", "StudyTask", "dask_executor", "make_runner", "process_pool", "run_task",
-           "support_target_mask"]
+       ]
 
 SolveFunction = Callable[..., Any]
 
@@ -337,3 +337,12 @@ def make_runner(executor: Any, n_tasks: int) -> _Runner:
     return _Runner(executor)
 
 
+def close_executor(executor: Any, closer: Any, *, interrupted: bool) -> None:
+    """Close the executor of a run. Interrupted (Ctrl-C, an error), a local process pool drops its
+    queued solves and is not waited for: what finished is in the journal, a rerun resumes."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    if interrupted and isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+    elif closer is not None:
+        closer()
