@@ -71,7 +71,8 @@ def test_motion_command_writes_table_series_and_figure(tmp_path, monkeypatch, ca
                                element_size=0.02, height=-0.03, phases=seq.phase_labels()[:n],
                                journal=kw["journal"], fresh=kw["fresh"])
 
-    monkeypatch.setattr(cli_options, "_torso_and_designs", lambda args, res: ("torso", {"uniform": "u", "gradient": "g"}))
+    monkeypatch.setattr(cli_options, "_torso_and_designs",
+                        lambda args, res: ("torso", {"uniform": "u", "gradient": "g"}))
     monkeypatch.setattr(motion, "design_motion", fake)
     out = tmp_path / "m"
     code = main(["motion", "--quick", "--scheme", "uniform,gradient", "--sequence", "day", "--duration", "0.5",
