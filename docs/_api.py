@@ -32,10 +32,14 @@ API_MODULES: list[tuple[str, str]] = [
     ("supportfem.optimize", "Surrogate search of belt designs (the opt extra)"),
     ("supportfem.trajectories", "Force transfer trajectories: field lines of the major membrane tension"),
     ("supportfem.report", "The display layer: HTML study reports and the design explorer (the report extra)"),
+    ("supportfem.geometry", "Deprecated: the 0.1 package, its names re-exported from bodies and design"),
 ]
 
 #: optional modules that may be absent on a branch: a placeholder page is written instead.
 OPTIONAL = {"supportfem.optimize", "supportfem.report"}
+
+#: deprecated modules: their page is the module docstring only, and no name is documented there.
+DEPRECATED = {"supportfem.geometry"}
 
 
 def importable(name: str) -> ModuleType | None:
@@ -57,9 +61,11 @@ def public_names(module: ModuleType) -> list[str]:
 
 
 def documented_modules() -> dict[str, ModuleType]:
-    """The importable modules of :data:`API_MODULES`."""
+    """The importable modules of :data:`API_MODULES` (without the :data:`DEPRECATED` ones)."""
     out = {}
     for name, _ in API_MODULES:
+        if name in DEPRECATED:
+            continue
         module = importable(name)
         if module is not None:
             out[name] = module
@@ -99,7 +105,9 @@ def write_pages(out_dir: Path) -> list[Path]:
     written.append(path)
     for name, description in API_MODULES:
         path = out_dir / f"{name}.rst"
-        if name in modules:
+        if name in DEPRECATED:
+            body = f"{_title(f'{name} — {description}')}\n.. automodule:: {name}\n   :no-members:\n"
+        elif name in modules:
             body = (f"{_title(f'{name} — {description}')}\n"
                     f".. automodule:: {name}\n   :members:\n   :show-inheritance:\n")
         elif name in OPTIONAL:

@@ -62,7 +62,9 @@ def test_generated_pages_document_every_name(tmp_path: Path) -> None:
     modules = api.documented_modules()
     for name, _ in api.API_MODULES:
         text = pages[f"{name}.rst"]
-        if name in modules:
+        if name in api.DEPRECATED:
+            assert f".. automodule:: {name}\n   :no-members:" in text
+        elif name in modules:
             assert f".. automodule:: {name}\n   :members:" in text
         else:
             assert name in api.OPTIONAL and "Slot:" in text
