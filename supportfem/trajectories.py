@@ -22,8 +22,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from ._typing import FloatArray, IntArray
 from ._validation import check_array, check_int, check_positive, fail
 from .solver.result import WearingResult
 
@@ -34,9 +35,6 @@ __all__ = [
     "unwrapped_triangles",
     "zone_boundary_segments",
 ]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 def unwrapped_triangles(pattern_coords: ArrayLike, triangles: ArrayLike) -> tuple[FloatArray, float]:

@@ -25,7 +25,7 @@ PACKAGE_DIR = Path(supportfem.__file__).parent
 
 #: Lowest layer first. Components of one layer are independent of each other.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
-    ("foundation", ("errors", "_version")),
+    ("foundation", ("errors", "_version", "_typing")),
     ("validation", ("_validation",)),
     ("journal", ("journal",)),  # JSON-lines journals and atomic files: results, studies, motion
     ("materials and queries", ("materials", "query")),  # fabric laws, contact laws; closest points

@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_choice, check_positive, check_real
 from ..errors import InvalidInputError, MeshReadError
 from ._filecheck import file_problem
@@ -28,8 +28,6 @@ from ._topology import Topology, merge_vertices
 
 __all__ = ["PLAUSIBLE_EXTENT", "UNITS", "read_surface", "write_surface"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 T = TypeVar("T")
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}

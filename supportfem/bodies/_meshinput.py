@@ -12,12 +12,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, fail
 
 __all__ = ["MAX_COORDINATE", "checked_landmarks", "checked_regions", "checked_thickness", "checked_triangles", "frozen"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 #: Largest vertex coordinate [m] of a body surface: no body lies further than 1000 km from the
 #: origin, and beyond it areas and closest-point queries overflow (a corrupt file does).

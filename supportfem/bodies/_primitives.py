@@ -7,14 +7,11 @@ Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.cylinder` and
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from ._topology import merge_vertices
 
 __all__ = ["cylinder_mesh"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 def cylinder_mesh(

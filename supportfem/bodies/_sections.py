@@ -6,12 +6,10 @@ Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.cross_section`. L
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import FloatArray, IntArray
 
 __all__ = ["polygon_area", "resample_from_back", "section_loops"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 def section_loops(vertices: FloatArray, edges: IntArray, face_edges: IntArray, z: float) -> list[FloatArray]:

@@ -6,14 +6,11 @@ Used by :meth:`supportfem.bodies.triangulated.TriangulatedBody.self_intersection
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-__all__ = ["count_self_intersections"]
+from .._typing import BoolArray, FloatArray, IntArray
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
+__all__ = ["count_self_intersections"]
 
 
 def _segment_hits_triangle(p: FloatArray, q: FloatArray, a: FloatArray, b: FloatArray, c: FloatArray) -> BoolArray:

@@ -6,14 +6,12 @@ Used by :class:`supportfem.bodies.triangulated.TriangulatedBody` (re-exported th
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray, IntArray
 from ..errors import InvalidInputError
 
 __all__ = ["Topology", "merge_vertices"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class Topology:

@@ -20,6 +20,7 @@ from typing import ClassVar, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 
 #: Range [m] of the dimensions of the analytic bodies: beyond it their closest-point formulas
@@ -40,8 +41,6 @@ __all__ = [
     "SurfaceQuery",
     "ellipse_perimeter",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

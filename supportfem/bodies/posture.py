@@ -71,6 +71,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
 
@@ -89,7 +90,6 @@ __all__ = [
     "resolve_posture",
 ]
 
-FloatArray = NDArray[np.float64]
 
 _DEG = math.pi / 180.0
 

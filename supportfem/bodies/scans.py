@@ -21,15 +21,14 @@ import math
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_positive, check_real, fail
 from .triangulated import TriangulatedBody
 
 __all__ = ["align_scan", "define_region", "principal_axes", "read_body", "write_body"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 #: Read a closed body surface from a mesh file: :meth:`TriangulatedBody.from_file
 #: <supportfem.bodies.triangulated.TriangulatedBody.from_file>` (same parameters).

@@ -45,8 +45,8 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_real, fail
 from . import growth
 from .growth import LEVELS
@@ -55,8 +55,6 @@ from .triangulated import TriangulatedBody
 
 __all__ = ["PregnantTorso"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _LEVEL_NAMES = ("bottom", "crotch", "symphysis", "hip", "iliac_crest", "navel", "waist", "underbust", "top")
 # per level: depth/breadth, back fraction of the depth, centre offset y_c [m, reference woman],

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError, MeshReadError
 from ..materials.tissue import SoftTissueContact
@@ -48,9 +49,6 @@ from ._topology import Topology, _orient, merge_vertices
 from .analytic import SurfaceQuery
 
 __all__ = ["MAX_COORDINATE", "Topology", "TriangulatedBody", "merge_vertices"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class TriangulatedBody:

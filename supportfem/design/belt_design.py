@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..materials.default_contact import body_tissue
 from ..materials.elastic_field import ElasticField
@@ -53,7 +54,6 @@ __all__ = [
     "uniform_scheme",
 ]
 
-FloatArray = NDArray[np.float64]
 
 SCHEME_NAMES: tuple[str, ...] = ("uniform", "front_enhanced", "three_zone", "gradient")
 

@@ -16,16 +16,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 from skfem import MeshTri
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_positive, fail
 from ..errors import InvalidInputError
 
 __all__ = ["BYTES_PER_ELEMENT", "MAX_PATTERN_ELEMENTS", "Band", "PatternMesh", "check_mesh_size"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 #: Largest pattern triangulation :meth:`Band.mesh` and :meth:`BeltPattern.mesh` build. A solve
 #: needs about :data:`BYTES_PER_ELEMENT` per triangle, so the limit (~8 GB) keeps a solve on a

@@ -32,9 +32,10 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from skfem import MeshTri
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from .mesh import PatternMesh, ceil_count, check_mesh_size, merge_seam
 
@@ -45,8 +46,6 @@ __all__ = [
     "pattern_length_for",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 ZONE_NAMES: tuple[str, ...] = ("lumbar", "side_waist", "front_support", "closure")
 """Zone names; a zone's id is its index here (``"closure"`` only exists for hook-and-loop belts)."""

@@ -22,7 +22,6 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..errors import InvalidInputError
 from ._jet import cauchy_green_jets
@@ -33,8 +32,6 @@ if TYPE_CHECKING:
     from ._orthotropic_taut import OrthotropicTaut
 
 __all__ = ["shear_curve_from_bias"]
-
-FloatArray = NDArray[np.float64]
 
 
 def shear_curve_from_bias(taut: OrthotropicTaut, bias: TensileCurve, *, angle: float = math.pi / 4) -> TensileCurve:

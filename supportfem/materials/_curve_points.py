@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .._validation import fail
 from ..errors import InvalidInputError
 
 __all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "validate_points"]
 
-FloatArray = NDArray[np.float64]
 
 #: Largest engineering strain [-] a tensile curve may reach (500 %). Elastic knits break at
 #: roughly 100–400 % elongation, so a curve beyond it is almost surely in percent (0…50 for

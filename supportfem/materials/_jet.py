@@ -15,9 +15,10 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
+
 __all__ = ["Jet", "cauchy_green_jets", "voigt_to_tensor"]
 
-FloatArray = NDArray[np.float64]
 Scalar = float | FloatArray
 
 

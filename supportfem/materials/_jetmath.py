@@ -7,13 +7,11 @@ the constructors below build them from values.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ._jet import Jet
 
 __all__ = ["arcsin", "atan2", "constant_like", "cos", "sin", "smooth_step", "variables"]
-
-FloatArray = NDArray[np.float64]
 
 
 def variables(values: list[FloatArray]) -> list[Jet]:

@@ -11,16 +11,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ._jet import Jet
 from ._jetmath import arcsin, atan2, smooth_step
 from .curves import JoinedCurves, TensileCurve
 
 __all__ = ["HALF_PI", "OrthotropicTaut"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 HALF_PI = 0.5 * math.pi
 

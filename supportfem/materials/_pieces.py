@@ -7,9 +7,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["_Pieces", "_power_sums"]
+from .._typing import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["_Pieces", "_power_sums"]
 
 
 class _Pieces:

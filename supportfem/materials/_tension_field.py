@@ -78,15 +78,16 @@ from typing import Any, Protocol, cast
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from ..errors import SupportFemWarning
 from ._jet import Jet, cauchy_green_jets
 
-__all__ = ["Relaxed", "relax", "wrinkle_directions"]
+__all__ = ["SLACK", "TAUT", "WRINKLED", "Relaxed", "relax", "wrinkle_directions"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 TautEnergy = Callable[[Jet, Jet, Jet], Jet]
 
+#: The membrane state of a point (``MembraneLaw.state``, ``WearingResult.element_state``): both principal
+#: tensions positive, one (a wrinkled, uniaxial state), none.
 TAUT, WRINKLED, SLACK = 0, 1, 2
 
 

@@ -15,13 +15,11 @@ from dataclasses import dataclass
 from typing import ClassVar, Protocol, runtime_checkable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .._validation import check_positive
 
 __all__ = ["NormalContactLaw", "PenaltyContact"]
-
-FloatArray = NDArray[np.float64]
 
 
 @runtime_checkable

@@ -15,16 +15,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import fail
 from ..errors import InvalidInputError
 from .tensile_record import Rows
 
 __all__ = ["read_columns"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 def read_columns(

@@ -20,9 +20,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.interpolate import PchipInterpolator
 
+from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
 from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, validate_points
@@ -33,7 +34,6 @@ from .tensile_record import BranchPoints, branch_points
 __all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "TensileCurve", "curve_from_arrays",
            "curve_from_csv", "log_poisson_ratio"]
 
-FloatArray = NDArray[np.float64]
 
 class TensileCurve:
     """A measured (or representative) uniaxial curve ``N(ε)`` [N/m].

@@ -38,12 +38,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import BSpline
 
+from .._typing import FloatArray
 from .._validation import check_array, check_int, check_positive, fail
 from ..errors import InvalidInputError
 
 __all__ = ["ElasticField"]
-
-FloatArray = NDArray[np.float64]
 
 
 class _MeshLike(Protocol):

@@ -25,16 +25,15 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy.optimize import least_squares, lsq_linear
 
+from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import SupportFemWarning
 from .curves import TensileCurve
 
 __all__ = ["ClosedFormCurve", "FitBoundWarning", "FitResult", "fit_closed_form"]
-
-FloatArray = NDArray[np.float64]
 
 
 class FitBoundWarning(SupportFemWarning):

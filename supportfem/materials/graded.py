@@ -13,15 +13,13 @@ protocol.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, fail
 from .membrane import MembraneLaw
 
 __all__ = ["GradedFabricLaw"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class GradedFabricLaw:

@@ -23,8 +23,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_real, fail
 from ._jet import Jet, cauchy_green_jets
+from ._tension_field import SLACK, TAUT, WRINKLED
 from .curves import TensileCurve
 
 __all__ = [
@@ -36,12 +38,7 @@ __all__ = [
     "principal_log_strains",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
-TAUT = 0
-WRINKLED = 1
-SLACK = 2
 
 _BLOCK = 4096  # points per block of IsotropicCurveLaw.energy_derivatives
 

@@ -58,8 +58,8 @@ Poisson ratios (ν ≳ 0.7) make the taut energy lose convexity in strongly biax
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_real, fail
 from ._bias import shear_curve_from_bias
 from ._orthotropic_taut import OrthotropicTaut, _Shear
@@ -68,8 +68,6 @@ from .curves import TensileCurve
 
 __all__ = ["OrthotropicCurveLaw"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 class OrthotropicCurveLaw:
     """Orthotropic, compression-free membrane law reproducing a wale and a course curve exactly.

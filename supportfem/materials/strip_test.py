@@ -20,16 +20,14 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_real, fail
 from ..errors import ConvergenceError, ExtrapolationWarning
 from .membrane import MembraneLaw
 
 __all__ = ["StripTest", "frame_matrix", "simulate_strip_test"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 @dataclass(frozen=True)

@@ -52,14 +52,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
 from ._curve_points import MAX_STRAIN
 
 __all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "BranchPoints", "Rows", "branch_points"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 FORCE_UNITS = {"N": 1.0, "mN": 1e-3, "cN": 1e-2, "daN": 10.0, "kN": 1e3, "gf": 9.80665e-3, "kgf": 9.80665,
                "lbf": 4.4482216152605}

@@ -40,13 +40,13 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from .._validation import check_array, check_positive, check_real, fail
 
 __all__ = ["SoftTissueContact"]
 
-FloatArray = NDArray[np.float64]
 
 _MIN_THICKNESS = 1e-4
 

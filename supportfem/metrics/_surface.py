@@ -9,8 +9,9 @@ vector lying in the triangle's plane.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import BoolArray, FloatArray, IntArray
 from .._validation import check_array, fail
 
 __all__ = [
@@ -25,10 +26,6 @@ __all__ = [
     "triangle_areas",
     "triangle_gradients",
 ]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
 
 # -- argument checks ---------------------------------------------------------------------

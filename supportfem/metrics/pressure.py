@@ -22,8 +22,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from .._validation import check_real
 from ..solver.result import WearingResult
 from ._surface import as_mask, as_nodal, as_positions, as_triangles, triangle_areas, triangle_gradients
@@ -40,7 +41,6 @@ __all__ = [
     "pressure_summary",
 ]
 
-FloatArray = NDArray[np.float64]
 
 MMHG = 133.322387415
 """One millimetre of mercury [Pa]."""

@@ -36,8 +36,9 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import BoolArray, FloatArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from ..bodies.analytic import Body
 from ..solver.result import WearingResult
@@ -59,8 +60,6 @@ __all__ = [
     "support_target_mask",
 ]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 UP = (0.0, 0.0, 1.0)
 

@@ -6,11 +6,10 @@ Per-pair arrays are (P,) or coordinate-major (3, P); lengths in metres.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import FloatArray
 
 __all__: list[str] = []
-
-FloatArray = NDArray[np.float64]
 
 
 def _edge_ratio_min(sa: FloatArray, sb: FloatArray, ea: FloatArray, eb: FloatArray) -> FloatArray:

@@ -52,17 +52,13 @@ from __future__ import annotations
 from typing import Protocol
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from .._typing import BoolArray, FloatArray, IntArray
 from ._bounds import _dot, _edge_ratio_min, _limit, _separation
 from ._kernels import _dist2
 
 __all__ = ["IndexData", "LocalCertificate"]
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
 
 class IndexData(Protocol):

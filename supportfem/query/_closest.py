@@ -40,18 +40,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from .._typing import BoolArray, FloatArray, IntArray
 from ._certify import LocalCertificate
 from ._hintgrid import HintGrid
 from ._kernels import _dist2, point_triangle
 
 __all__ = ["ClosestPointIndex", "FacetHit", "point_triangle"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
 _COLD_STEPS = 10  # walk steps from the grid's proposal
 _MIN_BUDGET = 2048  # new clearances per hinted call: at least this, or 1/4 of the points

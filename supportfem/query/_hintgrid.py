@@ -9,13 +9,12 @@ nearest boundary cell. The proposal is only a starting face for the walk of
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.ndimage import distance_transform_edt
+
+from .._typing import FloatArray, IntArray
 
 __all__ = ["HintGrid"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _MAX_CELLS = 300_000
 

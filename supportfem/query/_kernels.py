@@ -9,11 +9,10 @@ inverse Gram matrix ``(g11, g12, g22)`` of ``(ab, ac)`` (3 more rows). Lengths i
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import FloatArray
 
 __all__ = ["point_triangle"]
-
-FloatArray = NDArray[np.float64]
 
 
 def point_triangle(x: FloatArray, pre: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

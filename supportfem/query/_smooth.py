@@ -12,14 +12,12 @@ All per-point arrays are coordinate-major (3, n); lengths in metres.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from ._closest import FacetHit
 
 __all__ = ["barycentric_gradients", "distance_hessian", "phong_foot", "smooth_query", "vertex_normals"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 Triple = tuple[FloatArray, FloatArray, FloatArray]
 

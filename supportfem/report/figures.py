@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .._validation import fail
 from ..solver.result import WearingResult
 from ..trajectories import TensionTrajectory, unwrapped_triangles, zone_boundary_segments
@@ -20,7 +21,6 @@ from ._deps import plotly
 
 __all__ = ["body_figure", "pattern_figure", "rasterise_pattern", "series_figure"]
 
-FloatArray = NDArray[np.float64]
 _LIFT = 0.002  # the belt is drawn 2 mm outside the skin (it sinks into the soft tissue)
 _BODY_MARGIN = 0.12  # body drawn within 12 cm of the belt in height
 

@@ -15,13 +15,11 @@ one (the step then is the plain ``G(y_k)``), and the iterate is projected onto `
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .._validation import check_int, check_real
 
 __all__ = ["AndersonAcceleration"]
-
-FloatArray = NDArray[np.float64]
 
 
 class AndersonAcceleration:

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from .._typing import BoolArray, FloatArray
 from ..bodies.analytic import Body, SurfaceQuery
 from ..materials.contact_law import NormalContactLaw
 
@@ -60,10 +61,6 @@ def _saturation_integral(r: NDArray[np.float64], delta: float) -> NDArray[np.flo
     x = np.maximum(r - knee, 0.0)
     tail = 0.5 * knee * knee + x - delta * delta * (1.0 - np.exp(-x / delta))
     return np.where(r <= knee, 0.5 * r * r, tail)
-
-
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 
 @dataclass

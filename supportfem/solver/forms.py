@@ -23,12 +23,12 @@ from numpy.typing import NDArray
 from skfem import Basis, BilinearForm, ElementTriP1, ElementVector, Functional, LinearForm, MeshTri1DG
 from skfem.helpers import grad
 
+from .._typing import FloatArray
 from ..design.mesh import PatternMesh
 from ..materials.membrane import MembraneLaw
 
 __all__ = ["assemble_reference", "membrane_basis", "membrane_forms"]
 
-FloatArray = NDArray[np.float64]
 
 _CENTROID = (np.array([[1.0 / 3.0], [1.0 / 3.0]]), np.array([0.5]))
 

@@ -11,9 +11,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-__all__ = ["ColumnHold", "pattern_columns"]
+from .._typing import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["ColumnHold", "pattern_columns"]
 
 
 class ColumnHold:

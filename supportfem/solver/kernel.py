@@ -21,13 +21,12 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from ..design.mesh import PatternMesh
 from ..materials.membrane import MembraneLaw
 
 __all__ = ["MembraneKernel"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 _CHUNK = 2048  # elements per block of the tangent computation (its temporaries stay in cache)
 

@@ -51,6 +51,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from .._validation import check_choice, check_int, check_real, fail
 from ..errors import MissingDependencyError
 from ._sparse import as_canonical_csr
@@ -66,8 +67,6 @@ __all__ = [
     "pardiso_available",
 ]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 LinearSolver = Callable[[sp.csr_matrix, FloatArray], FloatArray]
 
 LINEAR_SOLVERS = ("auto", "superlu", "pardiso", "pyamg")

@@ -33,15 +33,13 @@ from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import NDArray
 
+from .._typing import BoolArray, FloatArray
 from ..errors import NonFiniteError
 from .linsolve import LinearSolveError, LinearSolver
 
 __all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "non_finite", "proximal_newton"]
 
-FloatArray = NDArray[np.float64]
-BoolArray = NDArray[np.bool_]
 
 #: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
 #: predicted energy change is not tested, the line search then asks for a smaller residual

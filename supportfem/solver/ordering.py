@@ -14,14 +14,12 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import NDArray
 from scipy.sparse import csgraph
 
+from .._typing import IntArray
 from ._sparse import as_canonical_csr
 
 __all__ = ["nested_dissection_ordering"]
-
-IntArray = NDArray[np.int64]
 
 
 def _node_graph(a: sp.csr_matrix, block: int = 3) -> tuple[sp.csr_matrix, int]:

@@ -12,16 +12,14 @@ perimeter, with stretch ``stretch``.
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.spatial import ConvexHull
 
+from .._typing import FloatArray
 from .._validation import check_int, check_positive, check_real
 from ..bodies.analytic import Body
 from ..design.mesh import PatternMesh
 
 __all__ = ["place_on_body", "section_hull"]
-
-FloatArray = NDArray[np.float64]
 
 
 def section_hull(body: Body, height: float, n_points: int = 512) -> FloatArray:

@@ -7,13 +7,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import BoolArray, FloatArray, IntArray
 
 __all__ = ["STATUSES", "WearingResult"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
 STATUSES = ("converged", "no contact", "sliding")
 

@@ -35,6 +35,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..bodies.analytic import Body
 from ..design.mesh import Band, PatternMesh
@@ -53,8 +54,6 @@ from .result import WearingResult
 from .steps import WearingProblem, coulomb_fixed_point
 
 __all__ = ["Clamp", "EndLoad", "solve_wearing"]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
