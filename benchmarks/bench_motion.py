@@ -18,8 +18,7 @@ import numpy as np
 
 def main() -> None:
     import supportfem as sf
-    from supportfem.bodies.posture import PostureSequence
-    from supportfem.bodies.sequences import day_sequence
+    from supportfem.bodies.sequences import PostureSequence, day_sequence
     from supportfem.cli import _DEFAULT, QUICK
     from supportfem.motion import design_motion
     from supportfem.study import default_designs

@@ -45,8 +45,7 @@ def add_parser(sub: Any) -> None:
 
 
 def _sequence(name: str, duration: float, dt: float) -> Any:
-    from .bodies.posture import PostureSequence
-    from .bodies.sequences import day_sequence
+    from .bodies.sequences import PostureSequence, day_sequence
 
     if name == "day":
         return day_sequence(duration, dt=dt)

@@ -377,7 +377,7 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     from ``torso.abdominal_load``, the phases from ``sequence.phase_labels()`` where the sequence
     has them. ``kwargs`` go to :func:`solve_motion` (``element_size``, ``friction``, ``journal``, ...).
     """
-    from .bodies.posture import PostureSequence
+    from .bodies.sequences import PostureSequence
     from .bodies.torso import PregnantTorso
     from .design import BeltDesign
 

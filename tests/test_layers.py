@@ -202,8 +202,8 @@ def test_the_graph_sees_local_type_checking_and_relative_imports() -> None:
     graph = import_graph(PACKAGE_DIR)
     # function-local (solver.result.save writes atomically)
     assert "supportfem.journal" in graph["supportfem.solver.result"]
-    # TYPE_CHECKING only (posture annotates TriangulatedBody)
-    assert "supportfem.bodies.triangulated" in graph["supportfem.bodies.posture"]
+    # TYPE_CHECKING only (the skeleton annotates TriangulatedBody)
+    assert "supportfem.bodies.triangulated" in graph["supportfem.bodies.skeleton"]
     # "from . import growth" is the module, not the package
     assert "supportfem.bodies.growth" in graph["supportfem.bodies"]
 

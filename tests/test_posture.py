@@ -8,15 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from supportfem.bodies.posture import (
-    JOINT_RANGES,
-    PostureSequence,
-    PostureState,
-    Skeleton,
-    gait_state,
-    posed_vertices,
-    posture_state,
-)
+from supportfem.bodies.posture import JOINT_RANGES, PostureState, gait_state, posture_state
+from supportfem.bodies.sequences import PostureSequence
+from supportfem.bodies.skeleton import Skeleton, posed_vertices
 from supportfem.bodies.torso import PregnantTorso
 from supportfem.bodies.triangulated import TriangulatedBody
 from supportfem.errors import InvalidInputError

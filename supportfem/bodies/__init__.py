@@ -7,16 +7,19 @@
 * :mod:`~supportfem.bodies.scans` — reading, writing, aligning and cutting regions of scanned bodies;
 * :mod:`~supportfem.bodies.torso`, :mod:`~supportfem.bodies.growth` — the parametric pregnant torso and
   its growth over gestation;
-* :mod:`~supportfem.bodies.posture`, :mod:`~supportfem.bodies.sequences` — postures, the skeleton that
-  poses a body, posture sequences (walking, a day);
+* :mod:`~supportfem.bodies.posture`, :mod:`~supportfem.bodies.skeleton`,
+  :mod:`~supportfem.bodies.sequences` — the joint angles of postures, the skeleton that poses a body,
+  posture sequences (walking, a day);
 * :mod:`~supportfem.bodies.population` — sampled subjects of a cohort.
 """
 
 from . import growth
 from .analytic import Body, Cone, Cylinder, EllipticCylinder, RigidlyMovedBody, SurfaceQuery, ellipse_perimeter
 from .population import SubjectParameters, sample_population
-from .posture import PostureSequence, PostureState, Skeleton, gait_state, posture_state
+from .posture import PostureState, gait_state, posture_state
 from .scans import align_scan, define_region, principal_axes, read_body, write_body
+from .sequences import PostureSequence
+from .skeleton import Skeleton
 from .torso import PregnantTorso
 from .triangulated import TriangulatedBody, merge_vertices
 

@@ -50,7 +50,8 @@ from .._typing import FloatArray, IntArray
 from .._validation import check_real, fail
 from . import growth
 from .growth import LEVELS
-from .posture import PostureState, Skeleton, posed_vertices, resolve_posture
+from .posture import PostureState, resolve_posture
+from .skeleton import Skeleton, posed_vertices
 from .triangulated import TriangulatedBody
 
 __all__ = ["PregnantTorso"]
@@ -470,7 +471,7 @@ class PregnantTorso(TriangulatedBody):
         (also on its :meth:`posed` bodies, which keep the thickness and the law).
     bulge_weights
         (n_vertices,) weight of the anterior abdominal wall in the volume-preserving posture
-        correction (:mod:`supportfem.bodies.posture`).
+        correction (:mod:`supportfem.bodies.skeleton`).
     """
 
     def __init__(
@@ -573,7 +574,7 @@ class PregnantTorso(TriangulatedBody):
     # ---------------------------------------------------------------- postures
     @property
     def skeleton(self) -> Skeleton:
-        """The skinning skeleton of this torso (:class:`~supportfem.bodies.posture.Skeleton`), from its levels."""
+        """The skinning skeleton of this torso (:class:`~supportfem.bodies.skeleton.Skeleton`), from its levels."""
         if "skeleton" not in self._cache:
             z = self.levels
             shape = self._shape
