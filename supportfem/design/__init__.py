@@ -5,29 +5,28 @@
 * :mod:`~supportfem.design.pattern` — :class:`BeltPattern` (outline, closure, design zones) and
   :class:`Placement` (where on the body the belt line sits);
 * :mod:`~supportfem.design.belt_design` — :class:`BeltDesign` (pattern + fabric + elastic field +
-  placement + pre-stretch), :class:`ManufacturingLimits`, the four reference schemes,
-  :func:`manufacturing_complexity`.
+  placement + pre-stretch);
+* :mod:`~supportfem.design.schemes` — the four reference schemes (:func:`reference_schemes`);
+* :mod:`~supportfem.design.limits` — :class:`ManufacturingLimits`, :func:`manufacturing_complexity`.
 
 A design depends on materials (the fabric, the elastic field) only; the solver wears it.
 """
 
-from .belt_design import (
+from .belt_design import BeltDesign, area_mean
+from .limits import ManufacturingLimits, manufacturing_complexity
+from .mesh import Band, PatternMesh
+from .pattern import BeltPattern, Placement, pattern_length_for
+from .schemes import (
     SCHEME_NAMES,
-    BeltDesign,
-    ManufacturingLimits,
-    area_mean,
     control_nodes,
     field_width,
     front_enhanced_scheme,
     gradient_scheme,
     hand_gradient_levels,
-    manufacturing_complexity,
     reference_schemes,
     three_zone_scheme,
     uniform_scheme,
 )
-from .mesh import Band, PatternMesh
-from .pattern import BeltPattern, Placement, pattern_length_for
 
 __all__ = [
     "SCHEME_NAMES",

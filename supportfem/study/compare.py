@@ -40,8 +40,9 @@ from ..bodies.analytic import Body
 from ..bodies.population import SubjectParameters
 from ..bodies.posture import PostureState
 from ..bodies.torso import PregnantTorso
-from ..design.belt_design import BeltDesign, reference_schemes
+from ..design.belt_design import BeltDesign
 from ..design.pattern import BeltPattern, Placement
+from ..design.schemes import reference_schemes
 from ..io.tables import ComparisonTable, records_to_rows
 from ..journal import Journal
 from ..materials.fabric import Fabric

@@ -140,7 +140,7 @@ def state_file_stem(subject: str, posture: str, scheme: str) -> str:
 
 
 def _metrics(task: StudyTask, result: Any, body: Body, x0: Any) -> dict[str, float]:
-    from ..design.belt_design import manufacturing_complexity
+    from ..design.limits import manufacturing_complexity
     from ..metrics import frame_metrics, zone_metrics
 
     mask = support_target_mask(body, result.body_points)
