@@ -201,7 +201,7 @@ def test_relaxed_energy_is_the_global_minimum_over_wrinkling_strains() -> None:
     A strongly anisotropic fabric (wale 10× stiffer, soft shear) so that the wrinkle direction
     is far from the principal directions of C.
     """
-    from supportfem.materials import _tension_field as tf
+    from supportfem.materials import _wrinkle as tf
 
     eps = np.linspace(0.0, 1.0, 21)
     law = OrthotropicCurveLaw(TensileCurve(eps, 800 * eps + 20000 * eps**3), TensileCurve(eps, 80 * eps + 100 * eps**2),
