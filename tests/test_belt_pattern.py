@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from supportfem.design import BeltPattern, Placement, pattern_length_for
 from supportfem.design.mesh import PatternMesh
-from supportfem.design.pattern import BeltPattern, Placement, pattern_length_for
 from supportfem.errors import InvalidInputError
 
 

@@ -8,7 +8,9 @@ import pytest
 from supportfem.design import (
     SCHEME_NAMES,
     BeltDesign,
+    BeltPattern,
     ManufacturingLimits,
+    Placement,
     area_mean,
     front_enhanced_scheme,
     gradient_scheme,
@@ -18,7 +20,6 @@ from supportfem.design import (
     three_zone_scheme,
     uniform_scheme,
 )
-from supportfem.design.pattern import BeltPattern, Placement
 from supportfem.errors import InvalidInputError
 from supportfem.materials import Fabric, TensileCurve
 from supportfem.materials.elastic_field import ElasticField

@@ -2,8 +2,8 @@
 
 * :mod:`~supportfem.design.mesh` — :class:`Band`, :class:`PatternMesh`: the flat belt and its triangle mesh
   (what the solver discretises);
-* :mod:`~supportfem.design.pattern` — :class:`BeltPattern` (outline, closure, design zones) and
-  :class:`Placement` (where on the body the belt line sits);
+* :mod:`~supportfem.design.pattern` — :class:`BeltPattern` (outline, closure, design zones);
+* :mod:`~supportfem.design.placement` — :class:`Placement` (where on the body the belt line sits);
 * :mod:`~supportfem.design.belt_design` — :class:`BeltDesign` (pattern + fabric + elastic field +
   placement + pre-stretch);
 * :mod:`~supportfem.design.schemes` — the four reference schemes (:func:`reference_schemes`);
@@ -15,7 +15,8 @@ A design depends on materials (the fabric, the elastic field) only; the solver w
 from .belt_design import BeltDesign, area_mean
 from .limits import ManufacturingLimits, manufacturing_complexity
 from .mesh import Band, PatternMesh
-from .pattern import BeltPattern, Placement, pattern_length_for
+from .pattern import BeltPattern, pattern_length_for
+from .placement import Placement
 from .schemes import (
     SCHEME_NAMES,
     control_nodes,

@@ -21,7 +21,8 @@ from ..materials.elastic_field import ElasticField
 from ..materials.fabric import Fabric
 from ..materials.tissue import SoftTissueContact
 from .mesh import PatternMesh
-from .pattern import BeltPattern, Placement
+from .pattern import BeltPattern
+from .placement import Placement
 
 __all__ = ["BeltDesign", "area_mean"]
 

@@ -32,7 +32,8 @@ from ..materials.elastic_field import ElasticField
 from ..materials.fabric import Fabric
 from .belt_design import BeltDesign
 from .limits import ManufacturingLimits, _limits
-from .pattern import BeltPattern, Placement
+from .pattern import BeltPattern
+from .placement import Placement
 
 __all__ = [
     "SCHEME_NAMES",

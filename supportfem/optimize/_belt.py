@@ -37,8 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
-from ..design import BeltDesign, ManufacturingLimits, gradient_scheme, uniform_scheme
-from ..design.pattern import BeltPattern, Placement
+from ..design import BeltDesign, BeltPattern, ManufacturingLimits, Placement, gradient_scheme, uniform_scheme
 from ..metrics.comfort import DEFAULT, ComfortParameters
 from ._search import Infeasible
 

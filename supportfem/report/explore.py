@@ -110,7 +110,7 @@ class DesignSolver:
     def solve(self, settings: ExplorerSettings,
               progress: Callable[[str, dict[str, Any]], None] | None = None) -> Solution:
         """The solution of ``settings`` (from the cache when solved before)."""
-        from ..design.pattern import BeltPattern, Placement
+        from ..design import BeltPattern, Placement
         from ..metrics.comfort import frame_metrics
         from ..solver.wearing import solve_wearing
         from ..study.compare import default_designs, support_target_mask

@@ -41,7 +41,8 @@ from ..bodies.population import SubjectParameters
 from ..bodies.posture import PostureState
 from ..bodies.torso import PregnantTorso
 from ..design.belt_design import BeltDesign
-from ..design.pattern import BeltPattern, Placement
+from ..design.pattern import BeltPattern
+from ..design.placement import Placement
 from ..design.schemes import reference_schemes
 from ..io.tables import ComparisonTable, records_to_rows
 from ..journal import Journal
