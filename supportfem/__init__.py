@@ -64,7 +64,7 @@ from .materials import (
 )
 from .metrics import ComfortParameters, frame_metrics, zone_metrics
 from .motion import MotionResult, solve_motion
-from .solver import Clamp, EndLoad, WearingResult, solve_wearing
+from .solver import Clamp, EndLoad, Inertia, WearingResult, solve_wearing
 
 __all__ = [
     "FABRICS",
@@ -82,6 +82,7 @@ __all__ = [
     "EndLoad",
     "ExtrapolationWarning",
     "Fabric",
+    "Inertia",
     "InvalidInputError",
     "IsotropicCurveLaw",
     "Journal",

@@ -3,7 +3,8 @@
 The body is a sequence of :class:`~supportfem.geometry.trimesh.TriangulatedBody` frames sharing one
 triangulation (e.g. ``PostureSequence.bodies(torso)``) at increasing ``times`` [s]. Frame 0 is
 donned by :func:`~supportfem.solver.wearing.solve_wearing`; every later frame is solved
-quasi-statically from the previous one with the friction state carried in body-material
+quasi-statically (or, with ``inertia``, as an implicit time step: :mod:`supportfem.solver.inertia`)
+from the previous one with the friction state carried in body-material
 coordinates (:mod:`supportfem.solver.motion`). Per frame the metrics of
 :func:`~supportfem.metrics.comfort.frame_metrics` are tabulated with the support change
 ``V_t = |F_t − F_{t−1}|`` (eq. 14), and the sequence comfort (eq. 15) is reported.
@@ -31,6 +32,7 @@ from .materials.contact_law import NormalContactLaw
 from .materials.fabric import Fabric
 from .metrics.comfort import DEFAULT, ComfortParameters, frame_metrics, sequence_comfort
 from .metrics.support import support_target_mask
+from .solver.inertia import Inertia
 from .solver.motion import MotionOptions, MotionState
 from .solver.result import WearingResult
 from .solver.wearing import ElasticFieldLike, PatternLike
@@ -159,6 +161,14 @@ def _check_bodies(bodies: Iterable[Any], n: int) -> list[TriangulatedBody]:
     return out
 
 
+def _check_inertia(inertia: Any) -> Inertia | None:
+    if isinstance(inertia, Inertia):
+        return inertia
+    if isinstance(inertia, (bool, np.bool_)):
+        return Inertia() if inertia else None
+    raise fail("inertia", "True, False or an Inertia", inertia)
+
+
 def _sha(*arrays: Any) -> str:
     h = hashlib.sha256()
     for a in arrays:
@@ -211,7 +221,7 @@ def solve_motion(
     height: float = 0.0,
     elastic_field: ElasticFieldLike | None = None,
     contact: NormalContactLaw | None = None,
-    inertia: bool = False,
+    inertia: bool | Inertia = False,
     phases: Sequence[str] | None = None,
     support_mask: ArrayLike | None = None,
     body_load: float | None = None,
@@ -235,7 +245,10 @@ def solve_motion(
     times
         (T,) strictly increasing times of the bodies [s].
     inertia
-        Only ``False`` (quasi-static frames, M = C = 0) is implemented.
+        ``False``: quasi-static frames (M = C = 0 in eq. 2). ``True`` (the default
+        :class:`~supportfem.solver.inertia.Inertia`: Newmark average acceleration, the fabric's
+        areal density, no damping) or an :class:`~supportfem.solver.inertia.Inertia`: every frame
+        after donning is an implicit time step of eq. 2, starting at rest from the donned state.
     phases
         (T,) phase label of each frame (e.g. ``DaySequence.phase_labels()``), or ``None``.
     support_mask
@@ -266,8 +279,7 @@ def solve_motion(
         the journal, and ``error.partial_result`` holds them as a :class:`MotionResult`.
     """
     t_start = _time.perf_counter()
-    if inertia is not False:
-        raise fail("inertia", "False (only the quasi-static scheme, M = C = 0, is implemented)", inertia)
+    dynamics = _check_inertia(inertia)
     t = _check_times(times)
     body_list = _check_bodies(bodies, len(t))
     labels = tuple("" for _ in t) if phases is None else tuple(str(p) for p in phases)
@@ -293,12 +305,14 @@ def solve_motion(
             "wear_options": {k: digest(v) for k, v in sorted(wear_options.items())},
             "support_mask": None if mask is None else _sha(mask), "body_load": load, "params": describe(params),
         }
+        if dynamics is not None:  # (absent for a quasi-static run: its journals keep their key)
+            settings["inertia"] = asdict(dynamics)
         store = StateStore(Journal(journal, kind="motion", settings=settings, fresh=fresh))
 
     t0 = _time.perf_counter()
     state, donned = MotionState.don(band, fabric, body_list[0], friction=friction, element_size=h, height=height,
                                     elastic_field=elastic_field, contact=contact, time=float(t[0]),
-                                    options=options, **wear_options)
+                                    options=options, inertia=dynamics, **wear_options)
     donning_seconds = _time.perf_counter() - t0
     frames: list[WearingResult] = [donned]
     level = np.asarray(state.kernel.level)

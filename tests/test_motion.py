@@ -141,7 +141,7 @@ def test_bad_input_is_refused_before_any_solve(monkeypatch: pytest.MonkeyPatch) 
         (dict(bodies=[], times=[0.0]), r"'bodies'.*non-empty"),
         (dict(bodies=iter([]), times=[0.0]), r"'bodies'.*non-empty"),
         (dict(bodies=body, times=[0.0]), r"'bodies'"),
-        (dict(bodies=[body], times=[0.0], inertia=True), r"'inertia'"),
+        (dict(bodies=[body], times=[0.0], inertia="newmark"), r"'inertia'"),
         (dict(bodies=[body, body], times=[0.0, 0.1], phases=["a"]), r"'phases'"),
     ]
     for kwargs, message in cases:

@@ -2,6 +2,7 @@
 
 from .contact import NodalContact
 from .default_contact import default_contact
+from .inertia import Inertia
 from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
 from .motion import MotionOptions, MotionState
@@ -14,6 +15,7 @@ __all__ = [
     "LINEAR_SOLVERS",
     "Clamp",
     "EndLoad",
+    "Inertia",
     "MembraneKernel",
     "MotionOptions",
     "MotionState",

@@ -4,8 +4,10 @@
 vertices move through a sequence while its triangles stay the same (a posture sequence): the
 membrane kernel, the frictional contact and the belt positions. It is built once from a donned
 state (:meth:`MotionState.don` calls :func:`~supportfem.solver.wearing.solve_wearing`) and
-:meth:`MotionState.advance` solves every later frame quasi-statically (no inertia) from the
-previous one:
+:meth:`MotionState.advance` solves every later frame from the previous one, quasi-statically
+(no inertia) or, with an :class:`~.inertia.Inertia`, as one implicit time step whose inertial and
+damping forces enter the same energy minimisation as an incremental potential (a step of a
+bisected frame is a time step of its own length):
 
 * **friction anchors in body-material coordinates.** The stick anchor ``ξ_i`` of every node is
   kept as the face of the body triangulation it lies over and its coordinates ``(s, t, w)`` in
@@ -50,6 +52,7 @@ from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
 from .contact import ContactEvaluation, NodalContact
 from .default_contact import default_contact
+from .inertia import Inertia, InertialStep, kinetic_energy
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .newton import NewtonOptions
@@ -130,8 +133,11 @@ class MotionState:
 
     def __init__(self, donned: WearingResult, pattern: PatternMesh, fabric: Fabric, body: TriangulatedBody,
                  law: NormalContactLaw, level: FloatArray | None, *, time: float = 0.0,
-                 options: MotionOptions | None = None) -> None:
+                 options: MotionOptions | None = None, inertia: Inertia | None = None) -> None:
         self.options = MotionOptions() if options is None else options
+        if inertia is not None and not isinstance(inertia, Inertia):
+            raise fail("inertia", "an Inertia or None", type(inertia).__name__)
+        self.inertia = inertia
         info = donned.info
         self.mu = float(info["friction"])
         self.h = float(info["element_size"])
@@ -157,6 +163,11 @@ class MotionState:
         self.positions = np.array(donned.positions, dtype=float)
         self.slip_total = np.array(donned.slip, dtype=float)
         self.iterations = 0
+        # dynamics (inertia): lumped masses ρ A_i [kg] and the (n, 3) velocity and acceleration
+        rho = 0.0 if inertia is None else inertia.density(fabric.areal_density)
+        self.inertial_mass = rho * self.mass
+        self.velocity = np.zeros((n, 3))
+        self.acceleration = np.zeros((n, 3))
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
         anchor = self.positions.copy() if donned.friction_anchors is None else np.array(donned.friction_anchors)
@@ -182,13 +193,15 @@ class MotionState:
         contact: NormalContactLaw | None = None,
         time: float = 0.0,
         options: MotionOptions | None = None,
+        inertia: Inertia | None = None,
         **wear_options: Any,
     ) -> tuple[MotionState, WearingResult]:
         """Don the belt on ``body`` with :func:`solve_wearing` and return ``(state, donned result)``.
 
         The arguments are those of :func:`solve_wearing` (``wear_options``: any other keyword of
         it except ``initial_state``, ``tangential_stiffness`` and ``ends``); the donned result is
-        the one ``solve_wearing`` returns for them.
+        the one ``solve_wearing`` returns for them. ``inertia``: the frames after donning are
+        dynamic (:class:`~.inertia.Inertia`, starting at rest from the donned state), else quasi-static.
         """
         if not isinstance(body, TriangulatedBody):
             raise fail("body", "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
@@ -211,7 +224,7 @@ class MotionState:
             keys = ("rtol", "accept_rtol", "max_iterations", "coulomb_rtol", "max_bisections", "trust_radius",
                     "slide_fraction")
             options = MotionOptions(**{k: wear_options[k] for k in keys if wear_options.get(k) is not None})
-        return cls(donned, pattern, fabric, body, law, level, time=time, options=options), donned
+        return cls(donned, pattern, fabric, body, law, level, time=time, options=options, inertia=inertia), donned
 
     # ------------------------------------------------------------------ friction bookkeeping
     def _trial(self, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation
@@ -233,10 +246,15 @@ class MotionState:
         self._x_mc = material_coordinates(self.body, self.positions, hint=self._anchor_mc[0])
 
     def snapshot(self) -> dict[str, FloatArray]:
-        """The state between frames as arrays (positions, anchors, ratios, slip, time, frame, iterations)."""
-        return {"positions": self.positions.copy(), "anchor": np.array(self.anchor), "ratio": self.ratio.copy(),
-                "slip_total": self.slip_total.copy(), "time": np.array(self.time),
-                "frame": np.array(float(self.frame)), "iterations": np.array(float(self.iterations))}
+        """The state between frames as arrays (positions, anchors, ratios, slip, time, frame, iterations;
+        with inertia also velocity and acceleration)."""
+        out = {"positions": self.positions.copy(), "anchor": np.array(self.anchor), "ratio": self.ratio.copy(),
+               "slip_total": self.slip_total.copy(), "time": np.array(self.time),
+               "frame": np.array(float(self.frame)), "iterations": np.array(float(self.iterations))}
+        if self.inertia is not None:
+            out["velocity"] = self.velocity.copy()
+            out["acceleration"] = self.acceleration.copy()
+        return out
 
     def restore(self, snapshot: dict[str, Any], body: TriangulatedBody) -> None:
         """Continue from a :meth:`snapshot` taken on ``body`` (same pattern and triangulation)."""
@@ -253,7 +271,33 @@ class MotionState:
         self.time = float(snapshot["time"])
         self.frame = int(snapshot["frame"])
         self.iterations = int(snapshot["iterations"])
+        if self.inertia is not None:
+            if "velocity" not in snapshot or "acceleration" not in snapshot:
+                raise fail("snapshot", "a state of a dynamic run (with velocity and acceleration)",
+                           sorted(snapshot))
+            self.velocity = np.asarray(snapshot["velocity"], dtype=float).reshape(n, 3).copy()
+            self.acceleration = np.asarray(snapshot["acceleration"], dtype=float).reshape(n, 3).copy()
         self._store(np.asarray(snapshot["anchor"], dtype=float).copy())
+
+    def mechanical_energy(self) -> tuple[float, float]:
+        """``(kinetic, potential)`` [J] of the current state: ``½ vᵀ M v`` and membrane + contact −
+        external work (the quasi-static problem's energy, with the current anchors)."""
+        step, self.problem.inertia = self.problem.inertia, None
+        try:
+            energy = self.problem.evaluate(self.positions.ravel(), tangent=False, first=False)[0]
+        finally:
+            self.problem.inertia = step
+        return kinetic_energy(self.inertial_mass, self.velocity.ravel()), energy
+
+    def _inertial_step(self, dt: float) -> InertialStep | None:
+        """The incremental potential of a step of ``dt`` [s] from the committed state (``None``: quasi-static)."""
+        if self.inertia is None:
+            return None
+        x = self.positions.ravel()
+        k = self.kernel.evaluate(self.positions, tangent=True).tangent if self.inertia.stiffness_damping > 0 \
+            else None
+        return self.inertia.step(mass=self.inertial_mass, stiffness=k, x=x, v=self.velocity.ravel(),
+                                 a=self.acceleration.ravel(), dt=dt)
 
     @property
     def friction_anchors(self) -> FloatArray:
@@ -353,11 +397,15 @@ class MotionState:
         while queue:
             s = queue[0]
             sub = target if s == 1.0 else previous.with_vertices(v0 + s * dv, check=False)
+            self.problem.inertia = step = self._inertial_step((s - done) * (t - self.time))
             outcome, x, its, hist = self._attempt(sub)
             iterations += its
             history.extend(hist)
             if outcome == "converged":
                 ev, step_slip = self._commit(sub, x)
+                if step is not None:
+                    v, a = step.kinematics(x)
+                    self.velocity, self.acceleration = v.reshape(-1, 3), a.reshape(-1, 3)
                 slip += step_slip
                 done = s
                 queue.pop(0)
@@ -381,6 +429,7 @@ class MotionState:
                     "body does not move through the belt.")
             bisections += 1
             queue.insert(0, 0.5 * (done + s))
+        self.problem.inertia = None
         self.time = t
         self.frame += 1
         self.iterations += iterations
@@ -390,6 +439,8 @@ class MotionState:
         frac = float(np.count_nonzero(touching & (slip > self.options.slip_tolerance))) / n_touch
         extra = {"time": t, "frame": self.frame, "bisections": bisections, "slip_increment": slip.tolist(),
                  "slipping_fraction": frac}
+        if self.inertia is not None:
+            extra["kinetic_energy"] = kinetic_energy(self.inertial_mass, self.velocity.ravel())
         return self._result(ev, status, iterations, history, extra)
 
     def _result(self, ev: ContactEvaluation, status: str, iterations: int, history: Sequence[float],

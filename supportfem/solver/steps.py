@@ -19,6 +19,7 @@ from ..errors import NonFiniteError
 from .anderson import AndersonAcceleration
 from .contact import ContactEvaluation, NodalContact
 from .hold import ColumnHold
+from .inertia import InertialStep
 from .kernel import MembraneKernel
 from .linsolve import LinearSolver
 from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
@@ -29,7 +30,11 @@ FloatArray = NDArray[np.float64]
 
 
 class WearingProblem:
-    """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`."""
+    """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`.
+
+    ``inertia``, when set, adds the incremental potential of an implicit time step
+    (:class:`~.inertia.InertialStep`: inertial and damping forces and their constant tangent).
+    """
 
     def __init__(self, kernel: MembraneKernel, contact: NodalContact, f_ext: FloatArray, floor: float) -> None:
         self.kernel = kernel
@@ -37,6 +42,7 @@ class WearingProblem:
         self.f_ext = f_ext
         self.floor = floor
         self.hold: ColumnHold | None = None
+        self.inertia: InertialStep | None = None
         self.last: ContactEvaluation | None = None
 
     def evaluate(
@@ -52,6 +58,10 @@ class WearingProblem:
             e_h, f_h = self.hold.forces(xs)
             energy += e_h
             r = r - f_h.ravel()
+        if self.inertia is not None:
+            e_i, f_i = self.inertia.forces(x)
+            energy += e_i
+            r = r + f_i
         k = None
         if tangent:
             assert m.tangent is not None and c.tangent_blocks is not None
@@ -59,6 +69,8 @@ class WearingProblem:
             self.kernel.add_node_blocks(k, c.tangent_blocks)
             if self.hold is not None:
                 k = (k + self.hold.matrix).tocsr()
+            if self.inertia is not None:
+                k = self.inertia.add_tangent(k)
         scale = max(float(np.max(m.force_scale)), float(np.max(np.abs(self.f_ext))), self.floor)
         if not (np.isfinite(energy) and np.isfinite(scale) and bool(np.isfinite(r).all())
                 and (k is None or bool(np.isfinite(k.data).all()))):
