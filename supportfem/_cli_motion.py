@@ -39,6 +39,10 @@ def add_parser(sub: Any) -> None:
     m.add_argument("--dt", type=float, default=0.02, metavar="DT", help="time step [s] (default 0.02)")
     m.add_argument("--out", default="supportfem-motion", metavar="DIR",
                    help="output directory (default ./supportfem-motion)")
+    m.add_argument("--inertia", default=None, choices=("newmark", "backward_euler"),
+                   help="solve every frame after donning dynamically with this implicit scheme (the fabric's "
+                        "areal density, no damping; default: quasi-static). A run keyed otherwise in --out is "
+                        "refused: use another --out or --fresh")
     m.add_argument("--fresh", action="store_true", help="start anew instead of resuming from --out")
     m.add_argument("--no-progress", action="store_true", help="no progress bar")
     _body_options(m)
@@ -125,6 +129,10 @@ def run(args: argparse.Namespace) -> int:
                               "journal": out / name / "journal.jsonl", "fresh": args.fresh}
         if args.friction is not None:
             kw["friction"] = args.friction
+        if args.inertia is not None:
+            from .solver.inertia import Inertia
+
+            kw["inertia"] = Inertia(scheme=args.inertia)
         res = design_motion(designs[name], torso, seq, **kw)
         res.save(out / name)
         results[name] = res
