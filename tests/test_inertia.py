@@ -258,3 +258,13 @@ def test_bad_inertia_arguments_are_refused_before_any_solve(monkeypatch: pytest.
             sf.solve_motion(_band(), FABRIC, [_cylinder()], times=[0.0], inertia=bad, **KW)  # type: ignore[arg-type]
     with pytest.raises(sf.InvalidInputError, match="'dt'"):
         Inertia().step(mass=np.ones(3), stiffness=None, x=np.zeros(3), v=np.zeros(3), a=np.zeros(3), dt=0.0)
+
+
+def test_the_motion_command_takes_an_inertia_scheme(capsys: pytest.CaptureFixture[str]) -> None:
+    from supportfem.cli import _parser
+
+    assert _parser().parse_args(["motion", "--inertia", "backward_euler"]).inertia == "backward_euler"
+    assert _parser().parse_args(["motion"]).inertia is None
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["motion", "--inertia", "rk4"])
+    assert "--inertia" in capsys.readouterr().err
