@@ -184,6 +184,35 @@ def test_critical_damping_recovers_the_quasi_static_frame(breathing: dict[str, o
     assert abs(got[-1]) <= 1e-3
 
 
+def test_a_bisected_frame_is_two_time_steps_of_half_the_length(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A frame whose first attempt fails is solved as two steps of Δt/2 with the body halfway: the same
+    state, velocity included, as two frames of Δt/2 on the interpolated body (to the solves' tolerance:
+    the failed attempt leaves other search hints, so the iterates differ in round-off)."""
+    big, small = _cylinder(1.0 + 4e-5), _cylinder()
+    mid = small.with_vertices(0.5 * (small.vertices + big.vertices), check=False)
+    two, _ = MotionState.don(_band(), FABRIC, small, inertia=Inertia(), **KW)
+    two.advance(mid, 0.5 * DT)
+    two.advance(big, DT)
+    original = MotionState._attempt
+    failed: list[bool] = []
+
+    def attempt(self: MotionState, target: sf.TriangulatedBody):  # type: ignore[no-untyped-def]
+        if not failed:
+            failed.append(True)
+            return "failed", self.positions.ravel().copy(), 1, [1.0]
+        return original(self, target)
+
+    one, _ = MotionState.don(_band(), FABRIC, small, inertia=Inertia(), **KW)
+    monkeypatch.setattr(MotionState, "_attempt", attempt)
+    frame = one.advance(big, DT)
+    assert frame.info["bisections"] == 1 and failed
+    # to the solves' tolerance (measured 2e-14 m against a motion of 5e-7 m); v = 2d/Δt' − v_n on steps of Δt/2
+    tol = 1e-12
+    np.testing.assert_allclose(one.positions, two.positions, rtol=0.0, atol=tol)
+    np.testing.assert_allclose(one.velocity, two.velocity, rtol=0.0, atol=2 * 2 * tol / (0.5 * DT))
+    assert float(np.max(np.abs(two.velocity))) > 1e3 * 2 * 2 * tol / (0.5 * DT)
+
+
 @pytest.mark.slow
 def test_a_body_at_rest_keeps_the_worn_belt_at_rest() -> None:
     """400 Newmark steps of 0.02 s on a cylinder that does not move, μ = 0.5: the donned equilibrium

@@ -24,7 +24,9 @@ class Fabric:
     name
         Label.
     areal_density
-        Mass per reference area [kg/m²] (for dynamics; ~0.1–0.4 for belt knits).
+        Mass per reference area [kg/m²] (for dynamics, :class:`~supportfem.solver.inertia.Inertia`;
+        ~0.1–0.4 for belt knits; the default 0.2 is about a power net, 0.19 kg/m² in
+        :mod:`supportfem.materials.library`).
     thickness
         Uncompressed thickness [m] (for reporting; the membrane has no bending stiffness).
     skin_friction
