@@ -85,10 +85,12 @@ class Inertia:
 
     def __post_init__(self) -> None:
         check_choice(self.scheme, "scheme", ("newmark", "backward_euler"))
-        if self.areal_density is not None:
-            check_real(self.areal_density, "areal_density", low=0.0, low_inclusive=False)
-        check_real(self.mass_damping, "mass_damping", low=0.0)
-        check_real(self.stiffness_damping, "stiffness_damping", low=0.0)
+        if self.areal_density is not None:  # (stored as floats: the journal key is JSON)
+            object.__setattr__(self, "areal_density",
+                               check_real(self.areal_density, "areal_density", low=0.0, low_inclusive=False))
+        object.__setattr__(self, "mass_damping", check_real(self.mass_damping, "mass_damping", low=0.0))
+        object.__setattr__(self, "stiffness_damping",
+                           check_real(self.stiffness_damping, "stiffness_damping", low=0.0))
 
     def density(self, fabric_density: float) -> float:
         """``ρ`` [kg/m²]: :attr:`areal_density`, or ``fabric_density`` when it is ``None``."""
