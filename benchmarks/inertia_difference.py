@@ -53,6 +53,8 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
         for name, r in runs.items():
             row[f"F_{name}"] = float(r.metrics["support_force_N"][k])
             row[f"p_{name}"] = float(r.metrics["peak_pressure_kPa"][k])
+            if name != "quasi-static":
+                row[f"KE_{name}"] = float(r.frames[k].info.get("kinetic_energy", 0.0))
         rows.append(row)
     summary: dict[str, dict[str, Any]] = {}
     for name in schemes:
@@ -63,6 +65,7 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
         summary[name] = {"max_abs_dF_N": float(np.max(np.abs(d_f))), "mean_abs_dF_N": float(np.mean(np.abs(d_f))),
                          "max_abs_dp_kPa": float(np.max(np.abs(d_p))), "mean_abs_dp_kPa": float(np.mean(np.abs(d_p))),
                          "mean_F_N": f_mean, "mean_p_kPa": p_mean,
+                         "max_kinetic_energy_J": float(max(r[f"KE_{name}"] for r in rows)),
                          "iterations": float(np.median(runs[name].metrics["iterations"][1:])),
                          "status": runs[name].status}
     summary["quasi-static"] = {"iterations": float(np.median(runs["quasi-static"].metrics["iterations"][1:])),
@@ -92,7 +95,8 @@ def main() -> None:
     print("frame  time   " + "  ".join(f"{'F_' + n:>16} {'p_' + n:>16}" for n in names))
     for r in res["frames"]:
         print(f"{r['frame']:5d} {r['time']:6.3f} " + "  ".join(f"{r['F_' + n]:16.6f} {r['p_' + n]:16.6f}"
-                                                            for n in names))
+                                                            for n in names)
+              + "  KE " + " ".join(f"{r['KE_' + n]:.3e}" for n in schemes))
     for name, s in res["summary"].items():
         print(name, {k: (round(v, 6) if isinstance(v, float) else v) for k, v in s.items()})
     print("seconds", {k: round(v, 1) for k, v in res["seconds"].items()})
