@@ -23,9 +23,11 @@ import numpy as np
 
 
 def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[str, ...] = ("newmark",),
-            default: bool = False, out: Path | None = None, dt: float = 0.02) -> dict[str, Any]:
-    """Run the quasi-static and the dynamic motions; returns ``{"frames": table rows, "summary": {...},
-    "seconds": {...}}`` (differences against the quasi-static run)."""
+            default: bool = False, out: Path | None = None, dt: float = 0.02,
+            stiffness_damping: float = 0.0) -> dict[str, Any]:
+    """Run the quasi-static and the dynamic motions (``schemes``, each with ``stiffness_damping`` β [s]);
+    returns ``{"frames": table rows, "summary": {...}, "seconds": {...}}`` (differences against the
+    quasi-static run; a damped run is named ``"<scheme>-b<β>"``)."""
     import supportfem as sf
     from supportfem.cli import _DEFAULT, QUICK
     from supportfem.geometry.posture import PostureSequence
@@ -38,8 +40,10 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
     seq = PostureSequence.walking(duration, dt=dt)
     runs: dict[str, Any] = {}
     seconds: dict[str, float] = {}
+    schemes = tuple(s if stiffness_damping == 0.0 else f"{s}-b{stiffness_damping:g}" for s in schemes)
     for name in ("quasi-static", *schemes):
-        inertia: Any = False if name == "quasi-static" else sf.Inertia(scheme=name)  # type: ignore[arg-type]
+        inertia: Any = False if name == "quasi-static" else sf.Inertia(
+            scheme=name.split("-b")[0], stiffness_damping=stiffness_damping)  # type: ignore[arg-type]
         journal = None if out is None else out / name / "journal.jsonl"
         t0 = time.perf_counter()
         runs[name] = design_motion(design, torso, seq, element_size=setting["element_size"], inertia=inertia,
@@ -86,11 +90,14 @@ def main() -> None:
     ap.add_argument("--scheme", default="uniform")
     ap.add_argument("--inertia", default="newmark", help="comma-separated: newmark, backward_euler")
     ap.add_argument("--default", action="store_true", help="the default setting instead of --quick")
+    ap.add_argument("--stiffness-damping", type=float, default=0.0, help="Rayleigh β [s] of the dynamic runs")
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     schemes = tuple(s.strip() for s in args.inertia.split(",") if s.strip())
     res = compare(args.duration, scheme=args.scheme, schemes=schemes, default=args.default,
-                  out=None if args.out is None else Path(args.out), dt=args.dt)
+                  out=None if args.out is None else Path(args.out), dt=args.dt,
+                  stiffness_damping=args.stiffness_damping)
+    schemes = tuple(n for n in res["summary"] if n != "quasi-static")
     names = ["quasi-static", *schemes]
     print("frame  time   " + "  ".join(f"{'F_' + n:>16} {'p_' + n:>16}" for n in names))
     for r in res["frames"]:
