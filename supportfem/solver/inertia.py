@@ -19,8 +19,9 @@ line search applies unchanged, with the constant tangent ``A`` added to ``∂²�
   ``Π`` the scheme gives ``ΔKE = −½ (f_n + f_{n+1})·d`` exactly (``f = ∂Π/∂x``), while
   ``ΔΠ = ∫ f·dx`` along the step: the energy error of a step is the trapezoidal rule's,
   ``(1/12) Π'''[d, d, d] + O(|d|⁴)``, so the drift over a fixed time is ``O(Δt²)``. Modes with
-  ``ω Δt ≫ 1`` (the penalty contact's normal modes at the default ``Δt``) are neither resolved
-  nor damped by it.
+  ``ω Δt ≫ 1`` (the contact's normal and stick modes at a motion's ``Δt`` of 0.02 s) are neither
+  resolved nor damped by it: their velocities alternate from step to step, and so do the contact
+  forces that balance their inertia (docs/motion.md, "Quasi-static or dynamic").
 * **Backward Euler**: ``u̇_{n+1} = d/Δt``, ``ü_{n+1} = (u̇_{n+1} − v_n)/Δt``, hence
   ``A = M/Δt² + C/Δt`` and ``q = M v_n/Δt``. First order and dissipative: each step loses
   ``½ |v_{n+1} − v_n|²_M + ½ dᵀ K d + …``, ``O(Δt)`` over a fixed time; unresolved modes are damped
