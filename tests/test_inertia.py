@@ -6,9 +6,10 @@ of the first-order system ``ż = Λ z``, with Rayleigh damping in ``Λ``; on a n
 oscillator the energy error falls as ``Δt²`` and ``Δt``.
 
 The belt tests use the radial *breathing* of a frictionless band on a triangulated cylinder whose
-radius jumps by 4e-5 (0.5 µm radially, inside the linear branch of the penalty: static penetration
-~8 µm, onset 2 µm). Every node is then an oscillator of the penalty ``k`` [Pa/m] on its own mass
-``ρ A_i`` with the penalty's force ``k g A_i``: ``ω² = k / ρ`` exactly, plus the membrane's radial
+radius jumps by a factor 1 + 4e-5 (4.8 µm radially; the static penetration is ~8.4 µm, so the
+penetration swings over ~3.6–13 µm, inside the linear branch of the penalty beyond its 2 µm onset).
+Every node is then an oscillator of the penalty ``k`` [Pa/m] on its own mass ``ρ A_i`` with the
+penalty's force ``k g A_i``: ``ω² = k / ρ`` exactly, plus the membrane's radial
 stiffness ``(E_h − T)/R² ≈ 2.4e4`` Pa/m, a relative share ``4e-4`` of ``ω²``, which bounds every
 deviation from the single-oscillator answers below.
 """
