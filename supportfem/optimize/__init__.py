@@ -31,9 +31,16 @@ if not _have_sklearn():
         "supportfem.optimize needs scikit-learn (the 'opt' extra): pip install supportfem[opt]")
 
 from ._belt import BeltDesignSpace, BeltObjective  # noqa: E402
-from ._benchmarks import chain_constraints, hartmann6  # noqa: E402
+from ._benchmarks import (  # noqa: E402
+    BELT_STANDIN_LIMIT,
+    belt_standin,
+    belt_standin_constraints,
+    chain_constraints,
+    hartmann6,
+)
 from ._fit import FitResult, fit_belt_prestretch, fit_prestretch  # noqa: E402
 from ._search import Evaluation, Infeasible, OptimizeResult, maximize, search_settings  # noqa: E402
 
-__all__ = ["BeltDesignSpace", "BeltObjective", "Evaluation", "FitResult", "Infeasible", "OptimizeResult",
-           "chain_constraints", "fit_belt_prestretch", "fit_prestretch", "hartmann6", "maximize", "search_settings"]
+__all__ = ["BELT_STANDIN_LIMIT", "BeltDesignSpace", "BeltObjective", "Evaluation", "FitResult", "Infeasible",
+           "OptimizeResult", "belt_standin", "belt_standin_constraints", "chain_constraints", "fit_belt_prestretch",
+           "fit_prestretch", "hartmann6", "maximize", "search_settings"]

@@ -23,8 +23,12 @@ reference schemes are untouched (at the base values ``L`` equals theirs).
 defaults ``λ = (1, 0.5, 0.25, 0.25)``, ``Γ_ref = 0.2``, ``Π_ref = 500 Pa``, ``Δ_ref = 2 mm``,
 ``R_ref = 1``, ``R`` = :func:`~supportfem.design.manufacturing_complexity`; see
 :class:`~supportfem.metrics.ComfortParameters`), aggregated over the postures and bodies by the
-mean or the worst case. A design whose peak pressure exceeds ``p_lim`` in any solve, or that
-slides or loses contact, raises :class:`Infeasible`; a solve that fails raises (a failed evaluation).
+mean or the worst case. A design whose peak pressure exceeds ``p_lim`` in any solve raises
+:class:`Infeasible` with its score (``value``) and peak (``info["max_peak_kPa"]``): the search
+models the score and the peak separately (:attr:`BeltObjective.outcome_constraints`), so a design
+over the limit teaches it where the limit lies instead of posing as a bad score. A design that
+slides or loses contact raises :class:`Infeasible` without a score; a solve that fails raises (a
+failed evaluation).
 """
 
 from __future__ import annotations
@@ -280,9 +284,15 @@ class BeltObjective:
         return self.params.pressure_limit if self.pressure_limit is None else float(self.pressure_limit)
 
     @property
+    def outcome_constraints(self) -> dict[str, float]:
+        """``{"max_peak_kPa": p_lim [kPa]}``: the limit :func:`maximize` models as its own surrogate
+        (the peak over every solve is reported in ``info`` also for a design over the limit)."""
+        return {"max_peak_kPa": 1e-3 * self.p_lim}
+
+    @property
     def journal_key(self) -> dict[str, Any]:
         """What identifies this objective in a search journal."""
-        return {"belt_objective": 1, "space": self.space.describe(), "subjects": [list(s) for s in self.subjects],
+        return {"belt_objective": 2, "space": self.space.describe(), "subjects": [list(s) for s in self.subjects],
                 "postures": list(self.postures), "aggregate": self.aggregate, "element_size": self.element_size,
                 "resolution": self.resolution, "friction": self.friction, "p_lim": self.p_lim,
                 "params": repr(self.params),
@@ -319,7 +329,7 @@ class BeltObjective:
             raise Infeasible(f"{bad[0]['posture']}: the belt does not hold ({bad[0]['status']})", info=info)
         if not info["max_peak_kPa"] <= 1e-3 * self.p_lim:  # NaN (a peak not reported): not shown to be within
             raise Infeasible(f"peak pressure {info['max_peak_kPa']:.3g} kPa above p_lim = {1e-3 * self.p_lim:.3g} kPa",
-                             info=info)
+                             info=info, value=value)
         return value, info
 
 

@@ -7,10 +7,22 @@ fitted to everything evaluated so far (:mod:`._surrogate`). A batch is built by 
 believer*: after each point of the batch, the process is refitted (hyperparameters kept) as if
 the objective there equalled the prediction, and the next point is sought.
 
-**Failures.** An evaluation that raises, or returns a non-finite value, is recorded with status
-``"failed"`` (its error in ``error``); one that raises :class:`Infeasible` (e.g. a design over a
-pressure limit) with status ``"infeasible"``. Neither ends the run; the surrogate sees both as
-the worst value evaluated so far (pushing the search away from them).
+**Constraints an evaluation reveals, and failures.** ``constraints`` names outcomes the objective
+reports in its ``info`` mapping that must not exceed a limit (e.g. ``{"max_peak_kPa": 3.3}``, the
+``p_max ≤ p_lim`` of a belt); a point over a limit is recorded with status ``"infeasible"`` (its
+score and outcomes kept). An objective may also raise :class:`Infeasible` itself (with ``value``
+and ``info`` when it knows them). An evaluation that raises anything else, or returns a
+non-finite value, is recorded with status ``"failed"`` (its error in ``error``). None of them ends
+the run, and none distorts the score model:
+
+* the score process is fitted to every point whose score is known — feasible or not: a limit on
+  the peak pressure does not make the score there low, and a made-up value (e.g. the worst score
+  seen) would put a cliff where the constrained optimum usually lies, on the limit, and drive the
+  search away from it;
+* every constraint gets its own process (fitted to the outcome wherever it was reported), and the
+  points that failed (or were infeasible without a reported outcome) a ±1 label process;
+* the acquisition is UCB weighted by the probability of feasibility,
+  ``(μ + ξσ − f₀) · Π_k Φ((c_k − μ_k)/s_k)`` (:class:`._surrogate.Acquisition`).
 
 **Reproducibility and resume.** Every random choice of round ``r`` (the Latin hypercube at
 ``r = 0``, the hyperparameter restarts and the random starts of the acquisition) comes from
@@ -40,7 +52,7 @@ from .._validation import check_array, check_int, check_real, fail
 from ..errors import SupportFemError
 from ..journal import Journal
 from ._polytope import Polytope
-from ._surrogate import fit_gp, maximise_ucb
+from ._surrogate import Acquisition, Feasibility, fit_gp, maximise_acquisition
 
 __all__ = ["Evaluation", "Infeasible", "OptimizeResult", "maximize"]
 
@@ -50,10 +62,13 @@ Status = Literal["ok", "failed", "infeasible"]
 
 class Infeasible(SupportFemError):
     """Raised by an objective for a point that violates a constraint only the evaluation can check
-    (e.g. ``p_max > p_lim``). ``info`` (a mapping) is journalled with the evaluation."""
+    (e.g. ``p_max > p_lim``, or a belt that slides). ``info`` (a mapping) is journalled with the
+    evaluation; ``value``, the objective there when it is known, is journalled as its score (the
+    search's score model uses it: a constraint does not change the score)."""
 
-    def __init__(self, message: str, *, info: Mapping[str, Any] | None = None) -> None:
+    def __init__(self, message: str, *, info: Mapping[str, Any] | None = None, value: float | None = None) -> None:
         self.info = dict(info or {})
+        self.value = None if value is None or not math.isfinite(float(value)) else float(value)
         super().__init__(message)
 
 
@@ -66,7 +81,7 @@ class Evaluation:
     x
         (d,) the point.
     value
-        The objective there (NaN unless ``status == "ok"``).
+        The objective there: for ``"ok"``, and for ``"infeasible"`` when it is known; else NaN.
     status
         ``"ok"``, ``"failed"`` (an exception or a non-finite value) or ``"infeasible"``.
     seconds
@@ -79,6 +94,8 @@ class Evaluation:
         ``"ExceptionType: message"`` of a failed or infeasible evaluation, else ``""``.
     info
         What the objective reported beside its value (e.g. the belt's metrics).
+    constraints
+        (m,) the outcomes of the search's ``constraints`` (in their order; NaN where not reported).
     """
 
     x: FloatArray
@@ -89,6 +106,7 @@ class Evaluation:
     index: int
     error: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
+    constraints: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 @dataclass(frozen=True)
@@ -156,7 +174,7 @@ class _Call:
             else:
                 out["error"] = f"non-finite objective value {value!r}"
         except Infeasible as exc:
-            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info)
+            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info, value=exc.value)
         except Exception as exc:
             out["error"] = f"{type(exc).__name__}: {exc}"
         out["seconds"] = time.perf_counter() - t0
@@ -165,10 +183,36 @@ class _Call:
 
 def _evaluation(rec: Mapping[str, Any]) -> Evaluation:
     ok = rec["status"] == "ok" and rec.get("value") is not None
-    return Evaluation(np.asarray(rec["x"], dtype=float), float(rec["value"]) if ok else math.nan,
-                      "ok" if ok else ("infeasible" if rec["status"] == "infeasible" else "failed"),
+    status: Status = "ok" if ok else ("infeasible" if rec["status"] == "infeasible" else "failed")
+    known = status != "failed" and rec.get("value") is not None
+    return Evaluation(np.asarray(rec["x"], dtype=float), float(rec["value"]) if known else math.nan, status,
                       float(rec.get("seconds") or 0.0), int(rec["round"]), int(rec["index"]),
-                      str(rec.get("error", "")), dict(rec.get("info") or {}))
+                      str(rec.get("error", "")), dict(rec.get("info") or {}),
+                      np.array([math.nan if v is None else float(v) for v in rec.get("constraints") or []]))
+
+
+def _outcome(info: Mapping[str, Any], key: str) -> float:
+    v = info.get(key)
+    try:
+        return float(v) if v is not None else math.nan
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _apply_constraints(out: dict[str, Any], limits: Mapping[str, float]) -> dict[str, Any]:
+    """``out`` of :class:`_Call` with the outcomes of ``limits`` and, for an ``"ok"`` point over one
+    of them (or not reporting it), status ``"infeasible"``."""
+    if not limits:
+        return out
+    info = out.get("info") or {}
+    vals = [_outcome(info, k) for k in limits]
+    out = {**out, "constraints": [v if math.isfinite(v) else None for v in vals]}
+    if out["status"] == "ok":
+        for (k, lim), v in zip(limits.items(), vals, strict=True):
+            if not v <= lim:  # NaN: not shown to be within
+                out.update(status="infeasible", error=f"Infeasible: outcome {k!r} = {v:.6g} above its limit {lim:.6g}")
+                break
+    return out
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -199,6 +243,19 @@ def _check_constraints(A_ub: ArrayLike | None, b_ub: ArrayLike | None, d: int) -
     return A, b
 
 
+def _check_limits(constraints: Any, objective: Any) -> dict[str, float]:
+    if constraints is None:
+        constraints = getattr(objective, "outcome_constraints", None) or {}
+    if not isinstance(constraints, Mapping):
+        raise fail("constraints", "None or a mapping {info key: upper limit}", type(constraints).__name__)
+    out: dict[str, float] = {}
+    for k, v in constraints.items():
+        if not isinstance(k, str):
+            raise fail("constraints", "string keys (names of the objective's info entries)", k)
+        out[k] = check_real(v, f"constraints[{k!r}]")
+    return out
+
+
 def _objective_key(objective: Any, key: Any) -> Any:
     if key is not None:
         return key
@@ -226,6 +283,7 @@ def maximize(
     seed: int | None = None,
     progress: bool = False,
     strategy: Literal["surrogate", "random"] = "surrogate",
+    constraints: Mapping[str, float] | None = None,
 ) -> OptimizeResult:
     """Maximise ``objective`` over ``{x : lower ≤ x ≤ upper, A_ub x ≤ b_ub}`` (see the module docstring).
 
@@ -264,6 +322,11 @@ def maximize(
         ``"surrogate"`` (the search above) or ``"random"``: the same budget, rounds, journal and
         executor, but every point drawn uniformly from the feasible set (independent hit-and-run
         samples from round ``r``'s stream) — the baseline a surrogate search must beat.
+    constraints
+        ``{name: limit}``: outcomes ``info[name] ≤ limit`` the objective reports (returned with its
+        value, or in an :class:`Infeasible`'s ``info``); a point over a limit (or not reporting it) is
+        infeasible, and each outcome gets its own surrogate (see the module docstring). Default: the
+        objective's ``outcome_constraints`` attribute, else none.
     """
     if not callable(objective):
         raise fail("objective", "a callable objective(x) -> float", type(objective).__name__)
@@ -286,11 +349,14 @@ def maximize(
         raise fail("progress", "a bool", progress)
     if strategy not in ("surrogate", "random"):
         raise fail("strategy", "'surrogate' or 'random'", strategy)
+    limits = _check_limits(constraints, objective)
     span = upper - lower
     poly = Polytope(A * span[None, :], b - A @ lower)
     settings = search_settings(lower, upper, A, b, n0, nr, q, ucb, root, _objective_key(objective, objective_key))
     if strategy == "random":
         settings["strategy"] = "random"
+    if limits:
+        settings["constraints"] = limits
     jr = _open_journal(journal, settings)
     done: dict[tuple[int, int], dict[str, Any]] = {}
     if jr is not None:
@@ -337,7 +403,7 @@ def maximize(
         history.extend(_evaluation(recs[j]) for j in range(len(xs)))
 
     def _finish(r: int, j: int, x: FloatArray, out: Mapping[str, Any]) -> dict[str, Any]:
-        rec = {"round": r, "index": j, "x": [float(v) for v in x], **out}
+        rec = {"round": r, "index": j, "x": [float(v) for v in x], **_apply_constraints(dict(out), limits)}
         if jr is not None:
             jr.append(rec)
         done[(r, j)] = rec
@@ -373,7 +439,7 @@ def maximize(
 
                 with threadpool_limits(1):  # small dense algebra: threads only contend
                     xs = _propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
-                                  to_x)
+                                  to_x, tuple(limits.values()))
                 seconds.append(time.perf_counter() - t0)
                 cpu.append(time.process_time() - c0)
             evaluate(r, xs)
@@ -425,33 +491,60 @@ def _best(history: list[Evaluation]) -> float:
     return max(vals) if vals else math.nan
 
 
-def _training(history: list[Evaluation], lower: FloatArray, span: FloatArray) -> tuple[FloatArray, FloatArray]:
-    z = np.array([(e.x - lower) / span for e in history], dtype=float)
-    ok = np.array([e.status == "ok" for e in history])
-    y = np.array([e.value for e in history], dtype=float)
-    y[~ok] = np.min(y[ok])
-    return z, y
+def _standardise(y: FloatArray) -> tuple[FloatArray, float, float]:
+    mean, sd = float(np.mean(y)), float(np.std(y))
+    sd = sd if sd > 1e-12 * max(1.0, abs(mean)) else 1.0
+    return (y - mean) / sd, mean, sd
+
+
+def _feasibility(history: list[Evaluation], z: FloatArray, limits: tuple[float, ...], rng: np.random.Generator,
+                 ) -> tuple[Feasibility, ...]:
+    """The feasibility processes: one per outcome constraint (fitted where the outcome is known) and,
+    when some evaluation failed, or was infeasible with every reported outcome within its limit
+    (e.g. a belt that slides), a ±1 label process of those points."""
+    out: list[Feasibility] = []
+    explained = np.zeros(len(history), dtype=bool)
+    for k, lim in enumerate(limits):
+        c = np.array([e.constraints[k] if e.constraints.size > k else math.nan for e in history], dtype=float)
+        known = np.isfinite(c)
+        explained |= known & (c > lim)  # an infeasible point this outcome explains
+        if np.count_nonzero(known) >= 2:
+            cs, mean, sd = _standardise(c[known])
+            out.append(Feasibility(fit_gp(z[known], cs, rng), (lim - mean) / sd))
+    bad = np.array([e.status == "failed" or (e.status == "infeasible" and not explained[i])
+                    for i, e in enumerate(history)])
+    if bad.any():
+        label = np.where(bad, 1.0, -1.0)  # the outcome "failed" must stay ≤ 0, centred on its mean so that
+        m = float(np.mean(label))  # far from every point the failure rate seen is the prior's
+        out.append(Feasibility(fit_gp(z, label - m, rng), -m))
+    return tuple(out)
 
 
 def _propose(history: list[Evaluation], poly: Polytope, lower: FloatArray, span: FloatArray, q: int, xi: float,
              rng: np.random.Generator, done: Mapping[tuple[int, int], Mapping[str, Any]], r: int,
-             to_x: Callable[[FloatArray], FloatArray]) -> list[FloatArray]:
+             to_x: Callable[[FloatArray], FloatArray], limits: tuple[float, ...] = ()) -> list[FloatArray]:
     """The ``q`` points of round ``r`` (journalled ones are kept as evaluated)."""
-    if not any(e.status == "ok" for e in history):
+    z_all = np.array([(e.x - lower) / span for e in history], dtype=float)
+    known = np.array([math.isfinite(e.value) for e in history])
+    if np.count_nonzero(known) < 2:
         zs = poly.uniform(q, rng)
         return [np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zs[j]) for j in range(q)]
-    z, y = _training(history, lower, span)
-    mean, sd = float(np.mean(y)), float(np.std(y))
-    sd = sd if sd > 1e-12 * max(1.0, abs(mean)) else 1.0
-    ys = (y - mean) / sd
+    z = z_all[known]
+    ys, _, _ = _standardise(np.array([e.value for e in history], dtype=float)[known])
     gp = fit_gp(z, ys, rng)
+    feas = _feasibility(history, z_all, limits, rng)
+    ok = np.array([e.status == "ok" for e in history])
+    order = np.argsort(-np.array([e.value if e.status == "ok" else -np.inf for e in history]))
+    z_best = z_all[order[: min(4, int(np.count_nonzero(ok)))]]
+    floor = float(np.min(ys))
     xs: list[FloatArray] = []
     for j in range(q):
         if j > 0:  # kriging believer: the previous point's prediction taken as its value
             zb = (xs[-1] - lower) / span
             z = np.vstack([z, zb])
+            z_all = np.vstack([z_all, zb])
             ys = np.append(ys, gp.predict(zb[None, :])[0])
             gp = fit_gp(z, ys, rng, kernel=gp.kernel_)
-        zj = maximise_ucb(gp, poly, z, ys, xi, rng)
+        zj = maximise_acquisition(Acquisition(gp, xi, floor, feas), poly, z_all, z_best, rng)
         xs.append(np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zj))
     return xs

@@ -17,6 +17,7 @@ polytope (:meth:`Polytope.pull_inside`), so every proposed point is feasible to 
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -51,30 +52,20 @@ def fit_gp(z: FloatArray, y: FloatArray, rng: np.random.Generator, *, kernel: An
 
 
 class _Predictor:
-    """``μ + ξσ`` of a fitted process and its gradient, in closed form for the kernel of :func:`fit_gp`.
+    """Latent mean ``μ``, standard deviation ``σ`` and their gradients of a process fitted by
+    :func:`fit_gp`, in closed form for its kernel (``σ = sqrt(c − k*ᵀ K⁻¹ k*)``, the noise-free one)."""
 
-    ``σ`` is the latent (noise-free) standard deviation ``sqrt(c − k*ᵀ K⁻¹ k*)``.
-    """
-
-    def __init__(self, gp: Any, xi: float) -> None:
+    def __init__(self, gp: Any) -> None:
         k = gp.kernel_
         self.c = float(k.k1.k1.constant_value)
         self.ell = np.asarray(k.k1.k2.length_scale, dtype=float) * np.ones(gp.X_train_.shape[1])
         self.Z = np.asarray(gp.X_train_, dtype=float)
         self.alpha = np.asarray(gp.alpha_, dtype=float).ravel()
         self.L = np.asarray(gp.L_, dtype=float)
-        self.xi = xi
+        self.noise = float(k.k2.noise_level)
 
-    def _k(self, z: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        diff = (z[None, :] - self.Z) / self.ell  # (n, d)
-        r = np.sqrt(np.sum(diff * diff, axis=1))
-        e = np.exp(-np.sqrt(5.0) * r)
-        kv = self.c * (1.0 + np.sqrt(5.0) * r + 5.0 / 3.0 * r * r) * e
-        dk = (-5.0 / 3.0 * self.c * (1.0 + np.sqrt(5.0) * r) * e)[:, None] * diff / self.ell  # (n, d)
-        return kv, dk, r
-
-    def values(self, zs: FloatArray) -> FloatArray:
-        """(m,) ``μ + ξσ`` at the rows of ``zs`` (m, d)."""
+    def many(self, zs: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """``(μ, σ)``, both (m,), at the rows of ``zs`` (m, d)."""
         from scipy.linalg import solve_triangular
 
         diff = (zs[:, None, :] - self.Z[None, :, :]) / self.ell
@@ -82,56 +73,108 @@ class _Predictor:
         kv = self.c * (1.0 + np.sqrt(5.0) * r + 5.0 / 3.0 * r * r) * np.exp(-np.sqrt(5.0) * r)  # (m, n)
         mu = kv @ self.alpha
         v = solve_triangular(self.L, kv.T, lower=True)
-        var = np.maximum(self.c - np.sum(v * v, axis=0), 1e-300)
-        return np.asarray(mu + self.xi * np.sqrt(var), dtype=float)
+        var = np.maximum(self.c - np.sum(v * v, axis=0), 0.0)
+        return np.asarray(mu, dtype=float), np.asarray(np.sqrt(var), dtype=float)
 
-    def negative(self, z: FloatArray) -> tuple[float, FloatArray]:
-        """``−(μ + ξσ)`` at ``z`` (d,) and its gradient (d,)."""
+    def one(self, z: FloatArray) -> tuple[float, float, FloatArray, FloatArray]:
+        """``(μ, σ, ∇μ, ∇σ)`` at ``z`` (d,); the gradients (d,) (``∇σ = 0`` where ``σ`` vanishes)."""
         from scipy.linalg import cho_solve
 
-        kv, dk, _ = self._k(z)
+        diff = (z[None, :] - self.Z) / self.ell  # (n, d)
+        r = np.sqrt(np.sum(diff * diff, axis=1))
+        e = np.exp(-np.sqrt(5.0) * r)
+        kv = self.c * (1.0 + np.sqrt(5.0) * r + 5.0 / 3.0 * r * r) * e
+        dk = (-5.0 / 3.0 * self.c * (1.0 + np.sqrt(5.0) * r) * e)[:, None] * diff / self.ell  # (n, d)
         mu = float(kv @ self.alpha)
         dmu = dk.T @ self.alpha
         w = cho_solve((self.L, True), kv)
         var = self.c - float(kv @ w)
-        if var <= 1e-14 * self.c or self.xi == 0.0:
-            return -mu, -dmu
-        sd = np.sqrt(var)
-        dsd = -(dk.T @ w) / sd
-        return -(mu + self.xi * sd), -(dmu + self.xi * dsd)
+        if var <= 1e-14 * self.c:
+            return mu, 0.0, dmu, np.zeros_like(dmu)
+        sd = float(np.sqrt(var))
+        return mu, sd, dmu, -(dk.T @ w) / sd
 
 
-def maximise_ucb(
-    gp: Any, poly: Polytope, z_seen: FloatArray, y_seen: FloatArray, xi: float, rng: np.random.Generator,
-    *, n_best: int = 4, n_random: int = 6, min_distance: float = 1e-6,
+@dataclass(frozen=True)
+class Feasibility:
+    """A process of an outcome that must stay at or below ``limit`` (both in the process's
+    standardised units): ``P(feasible) = Φ((limit − μ) / s)`` with ``s² = σ² + σ_n²`` (the
+    fitted noise included, so a probability never jumps from 0 to 1 at an evaluated point)."""
+
+    gp: Any
+    limit: float
+
+
+class Acquisition:
+    """The feasibility-weighted UCB ``a(z) = (μ(z) + ξ σ(z) − f₀) · Π_k P_k(feasible | z)``.
+
+    ``μ, σ`` are the score process's (fitted to every point whose score is known, feasible or
+    not); ``f₀`` is the lowest standardised score seen (so the first factor is the optimism above
+    the worst design, ≥ 0 wherever the model is not pessimistic beyond its data); the product runs
+    over the feasibility processes (each outcome constraint, and the ±1 label of "evaluation
+    failed" when any failed). Without feasibility processes ``a`` is UCB shifted by ``f₀`` (the same
+    maximiser as eq. 10).
+    """
+
+    def __init__(self, gp: Any, xi: float, floor: float, feasibility: tuple[Feasibility, ...] = ()) -> None:
+        self.score = _Predictor(gp)
+        self.xi = xi
+        self.floor = floor
+        self.cons = tuple((_Predictor(f.gp), f.limit) for f in feasibility)
+
+    def values(self, zs: FloatArray) -> FloatArray:
+        """(m,) ``a`` at the rows of ``zs`` (m, d)."""
+        from scipy.special import ndtr
+
+        mu, sd = self.score.many(zs)
+        a = mu + self.xi * sd - self.floor
+        for pred, lim in self.cons:
+            m, s = pred.many(zs)
+            a = a * ndtr((lim - m) / np.sqrt(s * s + pred.noise))
+        return np.asarray(a, dtype=float)
+
+    def negative(self, z: FloatArray) -> tuple[float, FloatArray]:
+        """``−a`` at ``z`` (d,) and its gradient (d,)."""
+        from scipy.special import ndtr
+
+        mu, sd, dmu, dsd = self.score.one(z)
+        u = mu + self.xi * sd - self.floor
+        du = dmu + self.xi * dsd
+        p, dp = 1.0, np.zeros_like(du)
+        for pred, lim in self.cons:
+            m, s, dm, ds = pred.one(z)
+            st = float(np.sqrt(s * s + pred.noise))
+            t = (lim - m) / st
+            pk = float(ndtr(t))
+            dt = -dm / st - t * (s / (st * st)) * ds
+            dpk = np.exp(-0.5 * t * t) / np.sqrt(2.0 * np.pi) * dt
+            dp = dp * pk + p * dpk
+            p *= pk
+        return -(u * p), -(du * p + u * dp)
+
+
+def maximise_acquisition(
+    acq: Acquisition, poly: Polytope, z_seen: FloatArray, z_best: FloatArray, rng: np.random.Generator,
+    *, n_random: int = 6, n_screen: int = 192, min_distance: float = 1e-6,
 ) -> FloatArray:
-    """(d,) the feasible point maximising ``μ + ξσ`` found from ``n_best`` + ``n_random`` starts,
-    at least ``min_distance`` (unit box) from every point in ``z_seen``."""
-    pred = _Predictor(gp, xi)
-    order = np.argsort(-y_seen)
-    starts = [z_seen[i] for i in order[:n_best]]
-    randoms = poly.uniform(max(n_random, 1) * 32, rng)
-    # the random starts: the best of a cheap screen of uniform feasible points
-    starts += list(randoms[np.argsort(-pred.values(randoms))[:n_random]])
+    """(d,) the feasible point maximising ``acq`` found by SLSQP from the rows of ``z_best`` (the best
+    feasible points) and the ``n_random`` best of ``n_screen`` uniform feasible points, at least
+    ``min_distance`` (unit box) from every point in ``z_seen``."""
+    randoms = poly.uniform(max(n_screen, n_random, 1), rng)
+    starts = list(z_best) + list(randoms[np.argsort(-acq.values(randoms))[:n_random]])
     cons = LinearConstraint(poly.G, -np.inf, poly.h) if poly.G.shape[0] else ()
-
-    def f(zv: FloatArray) -> float:
-        return pred.negative(zv)[0]
-    best_z, best_v = None, np.inf
     candidates: list[tuple[float, FloatArray]] = []
     for z0 in starts:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            res = minimize(pred.negative, z0, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * poly.dim,
+            res = minimize(acq.negative, z0, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * poly.dim,
                            constraints=cons, options={"maxiter": 100, "ftol": 1e-9})
         zc = poly.pull_inside(np.asarray(res.x, dtype=float))[0]
-        candidates.append((f(zc), zc))
+        candidates.append((acq.negative(zc)[0], zc))
     candidates.sort(key=lambda t: t[0])
-    for v, zc in candidates:
-        if np.min(np.linalg.norm(z_seen - zc, axis=1)) > min_distance and v < best_v:
-            best_z, best_v = zc, v
-            break
-    if best_z is None:  # every local optimum is an evaluated point: take the best random feasible point
-        fresh = [r for r in randoms if np.min(np.linalg.norm(z_seen - r, axis=1)) > min_distance]
-        best_z = fresh[0] if fresh else randoms[0]
-    return np.asarray(best_z, dtype=float)
+    for _, zc in candidates:
+        if np.min(np.linalg.norm(z_seen - zc, axis=1)) > min_distance:
+            return np.asarray(zc, dtype=float)
+    # every local optimum is an evaluated point: the best fresh random feasible point
+    fresh = [r for r in randoms if np.min(np.linalg.norm(z_seen - r, axis=1)) > min_distance]
+    return np.asarray(fresh[0] if fresh else randoms[0], dtype=float)
