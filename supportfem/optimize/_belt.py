@@ -40,6 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._study_settings import digest
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..design import BeltDesign, ManufacturingLimits, gradient_scheme, uniform_scheme
 from ..geometry.belt_pattern import BeltPattern, Placement
@@ -242,6 +243,13 @@ class BeltObjective:
         ``p_lim`` [Pa] of the constraint ``p_max ≤ p_lim`` (default ``params.pressure_limit``).
     solve
         The solve function (default :func:`supportfem.solve_wearing`).
+    sequence
+        A :class:`~supportfem.PostureSequence`: score a design by the sequence comfort of eq. 15
+        through it (:mod:`._belt_motion`; ``postures`` is then not used), with ``p_max ≤ p_lim`` over
+        every frame still the constraint. ``None`` (default): ``Q`` over ``postures``.
+    motion_solve
+        The motion function ``(design, torso, sequence, **kw) -> MotionResult`` (default
+        :func:`supportfem.motion.design_motion`).
     """
 
     space: BeltDesignSpace
@@ -254,6 +262,8 @@ class BeltObjective:
     params: ComfortParameters = DEFAULT
     pressure_limit: float | None = None
     solve: Callable[..., Any] | None = None
+    sequence: Any = None
+    motion_solve: Callable[..., Any] | None = None
 
     def __post_init__(self) -> None:
         from ..study import DEFAULT_POSTURES
@@ -277,6 +287,14 @@ class BeltObjective:
             raise fail("params", "a ComfortParameters", type(self.params).__name__)
         if self.pressure_limit is not None:
             check_positive(self.pressure_limit, "pressure_limit")
+        if self.sequence is not None:
+            from .. import PostureSequence
+
+            if not isinstance(self.sequence, PostureSequence):
+                raise fail("sequence", "None or a PostureSequence", type(self.sequence).__name__)
+        if self.motion_solve is not None and not callable(self.motion_solve):
+            raise fail("motion_solve", "None or a callable (design, torso, sequence, **kw) -> MotionResult",
+                       type(self.motion_solve).__name__)
 
     @property
     def p_lim(self) -> float:
@@ -296,7 +314,9 @@ class BeltObjective:
                 "postures": list(self.postures), "aggregate": self.aggregate, "element_size": self.element_size,
                 "resolution": self.resolution, "friction": self.friction, "p_lim": self.p_lim,
                 "params": repr(self.params),
-                "solve": None if self.solve is None else f"{self.solve.__module__}.{self.solve.__qualname__}"}
+                "solve": None if self.solve is None else f"{self.solve.__module__}.{self.solve.__qualname__}",
+                **({} if self.sequence is None else {"sequence": digest(self.sequence), "motion_solve": _name(
+                    self.motion_solve)})}
 
     def solves(self, x: ArrayLike) -> list[dict[str, Any]]:
         """One row per body × posture (:meth:`ComparisonTable.wide`) of the design ``x`` (d,)."""
@@ -315,6 +335,10 @@ class BeltObjective:
         return table.wide()
 
     def __call__(self, x: ArrayLike) -> tuple[float, dict[str, Any]]:
+        if self.sequence is not None:
+            from ._belt_motion import motion_score
+
+            return motion_score(self, x)
         rows = self.solves(x)
         failed = [r for r in rows if r["status"] == "failed"]
         if failed:
@@ -331,6 +355,10 @@ class BeltObjective:
             raise Infeasible(f"peak pressure {info['max_peak_kPa']:.3g} kPa above p_lim = {1e-3 * self.p_lim:.3g} kPa",
                              info=info, value=value)
         return value, info
+
+
+def _name(f: Callable[..., Any] | None) -> str | None:
+    return None if f is None else f"{f.__module__}.{f.__qualname__}"
 
 
 _REPORTED = ("design_score", "support_force_N", "support_efficiency", "peak_pressure_kPa", "mean_pressure_kPa",

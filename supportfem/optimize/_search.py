@@ -20,7 +20,9 @@ the run, and none distorts the score model:
   seen) would put a cliff where the constrained optimum usually lies, on the limit, and drive the
   search away from it;
 * every constraint gets its own process (fitted to the outcome wherever it was reported), and the
-  points that failed (or were infeasible without a reported outcome) a ±1 label process;
+  points that failed (or were infeasible without a reported outcome over its limit, e.g. a belt
+  that slides) a ±1 label process (+1 there, −1 at every other point; its prior mean 0 gives a
+  point far from every evaluation a probability ½ of evaluating);
 * the acquisition is UCB weighted by the probability of feasibility,
   ``(μ + ξσ − f₀) · Π_k Φ((c_k − μ_k)/s_k)`` (:class:`._surrogate.Acquisition`).
 
@@ -514,9 +516,8 @@ def _feasibility(history: list[Evaluation], z: FloatArray, limits: tuple[float, 
     bad = np.array([e.status == "failed" or (e.status == "infeasible" and not explained[i])
                     for i, e in enumerate(history)])
     if bad.any():
-        label = np.where(bad, 1.0, -1.0)  # the outcome "failed" must stay ≤ 0, centred on its mean so that
-        m = float(np.mean(label))  # far from every point the failure rate seen is the prior's
-        out.append(Feasibility(fit_gp(z, label - m, rng), -m))
+        label = np.where(bad, 1.0, -1.0)  # the outcome "failed" must stay ≤ 0
+        out.append(Feasibility(fit_gp(z, label, rng), 0.0))
     return tuple(out)
 
 
