@@ -5,8 +5,11 @@ Runs the default budget 24 + 30 on the 6-D Hartmann function with the chain limi
 prints the wall and CPU seconds of the surrogate + acquisition step of every round (the last
 round fits 53 points and proposes the 54th), and the total. With ``--solve-seconds S`` it also
 prints the projected wall time of the belt search at S seconds per design evaluation.
+``--problem belt_standin`` runs the 7-D belt stand-in instead (:func:`supportfem.optimize.belt_standin`:
+a revealed limit ``p_max ≤ 1`` and a failing corner), where every round also fits the processes of
+the limit and of the failures (up to three Gaussian processes per round).
 
-Usage: ``python benchmarks/bench_optimize.py [--budget 24+30] [--solve-seconds S]``. Timings on
+Usage: ``python benchmarks/bench_optimize.py [--budget 24+30] [--solve-seconds S] [--problem P]``. Timings on
 a shared machine vary; quote them with the machine's load.
 """
 
@@ -18,17 +21,32 @@ import time
 
 import numpy as np
 
-from supportfem.optimize import chain_constraints, hartmann6, maximize
+from supportfem.optimize import (
+    BELT_STANDIN_LIMIT,
+    belt_standin,
+    belt_standin_constraints,
+    chain_constraints,
+    hartmann6,
+    maximize,
+)
 
 
-def main(budget: str = "24+30", solve_seconds: float | None = None, seed: int = 0) -> dict[str, float]:
+def main(budget: str = "24+30", solve_seconds: float | None = None, seed: int = 0,
+         problem: str = "hartmann") -> dict[str, float]:
     n0, nr = (int(t) for t in budget.split("+"))
-    A, b = chain_constraints(6, 0.3)
     t0, c0 = time.perf_counter(), time.process_time()
-    res = maximize(hartmann6, np.array([[0.0, 1.0]] * 6), A_ub=A, b_ub=b, n_initial=n0, n_rounds=nr, seed=seed)
+    if problem == "hartmann":
+        A, b = chain_constraints(6, 0.3)
+        res = maximize(hartmann6, np.array([[0.0, 1.0]] * 6), A_ub=A, b_ub=b, n_initial=n0, n_rounds=nr, seed=seed)
+    else:
+        A, b = belt_standin_constraints()
+        res = maximize(belt_standin, np.array([[0.0, 1.0]] * 7), A_ub=A, b_ub=b, n_initial=n0, n_rounds=nr,
+                       seed=seed, constraints={"p_max": BELT_STANDIN_LIMIT})
+        print(res.message)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     sec, csec = res.acquisition_seconds, res.acquisition_cpu_seconds
-    print(f"budget {n0}+{nr} = {res.n_evaluations} evaluations; best {res.fun:.5f}; load {os.getloadavg()[0]:.1f}")
+    print(f"{problem}: budget {n0}+{nr} = {res.n_evaluations} evaluations; best {res.fun:.5f}; "
+          f"load {os.getloadavg()[0]:.1f}")
     for r in (1, nr // 2, nr):
         if 1 <= r <= nr:
             print(f"  round {r:>3} ({n0 + r - 1} points fitted): surrogate + acquisition {sec[r - 1]:.2f} s wall, "
@@ -49,5 +67,6 @@ if __name__ == "__main__":
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--budget", default="24+30")
     p.add_argument("--solve-seconds", type=float, default=None)
+    p.add_argument("--problem", choices=("hartmann", "belt_standin"), default="hartmann")
     a = p.parse_args()
-    main(a.budget, a.solve_seconds)
+    main(a.budget, a.solve_seconds, problem=a.problem)
