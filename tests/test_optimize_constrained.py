@@ -98,13 +98,18 @@ def test_infeasible_points_keep_their_score_and_outcome(tmp_path: Path) -> None:
     by_status = {s: [e for e in res.history if e.status == s] for s in ("ok", "infeasible", "failed")}
     assert by_status["ok"] and by_status["infeasible"]
     for e in by_status["infeasible"]:
-        assert e.value == pytest.approx(_score(e.x)) and e.constraints[0] == pytest.approx(_peak(e.x))
+        assert math.isnan(e.value) and e.score == pytest.approx(_score(e.x))
+        assert e.constraints[0] == pytest.approx(_peak(e.x))
         assert e.constraints[0] > BELT_STANDIN_LIMIT
     for e in by_status["failed"]:
-        assert math.isnan(e.value) and math.isnan(e.constraints[0]) and "slides" in e.error
+        assert math.isnan(e.value) and math.isnan(e.score) and math.isnan(e.constraints[0]) and "slides" in e.error
+    for e in by_status["ok"]:
+        assert e.score == e.value
     assert res.fun == max(e.value for e in by_status["ok"])
     recs = [json.loads(line) for line in (tmp_path / "j.jsonl").read_text().splitlines()]
     assert recs[0]["settings"]["search"]["constraints"] == LIMITS
+    over = [r for r in recs[1:] if r["status"] == "infeasible"]
+    assert all(r["value"] is None and r["infeasible_value"] is not None for r in over)
     again = maximize(_raising, BOX7, A_ub=A7, b_ub=B7, n_initial=12, n_rounds=2, seed=4, constraints=LIMITS,
                      journal=tmp_path / "j.jsonl")
     assert again.resumed == 14
@@ -115,7 +120,8 @@ def test_a_returned_point_over_the_limit_is_infeasible() -> None:
     res = maximize(belt_standin, BOX7, A_ub=A7, b_ub=B7, n_initial=16, n_rounds=0, seed=0,
                    constraints={"p_max": 0.3})
     over = [e for e in res.history if e.status == "infeasible"]
-    assert over and all("'p_max'" in e.error and e.constraints[0] > 0.3 for e in over)
+    assert over and all("'p_max'" in e.error and e.constraints[0] > 0.3 and math.isnan(e.value) for e in over)
+    assert all(e.score == pytest.approx(_score(e.x)) for e in over)
     assert all(e.constraints[0] <= 0.3 for e in res.history if e.status == "ok")
 
 

@@ -10,7 +10,8 @@ the objective there equalled the prediction, and the next point is sought.
 **Constraints an evaluation reveals, and failures.** ``constraints`` names outcomes the objective
 reports in its ``info`` mapping that must not exceed a limit (e.g. ``{"max_peak_kPa": 3.3}``, the
 ``p_max ≤ p_lim`` of a belt); a point over a limit is recorded with status ``"infeasible"`` (its
-score and outcomes kept). An objective may also raise :class:`Infeasible` itself (with ``value``
+score and outcomes kept: ``Evaluation.score``, ``.constraints``; journalled as ``infeasible_value``,
+``value`` staying null). An objective may also raise :class:`Infeasible` itself (with ``value``
 and ``info`` when it knows them). An evaluation that raises anything else, or returns a
 non-finite value, is recorded with status ``"failed"`` (its error in ``error``). None of them ends
 the run, and none distorts the score model:
@@ -83,7 +84,7 @@ class Evaluation:
     x
         (d,) the point.
     value
-        The objective there: for ``"ok"``, and for ``"infeasible"`` when it is known; else NaN.
+        The objective there (NaN unless ``status == "ok"``).
     status
         ``"ok"``, ``"failed"`` (an exception or a non-finite value) or ``"infeasible"``.
     seconds
@@ -98,6 +99,10 @@ class Evaluation:
         What the objective reported beside its value (e.g. the belt's metrics).
     constraints
         (m,) the outcomes of the search's ``constraints`` (in their order; NaN where not reported).
+    score
+        The objective's value wherever it is known: ``value`` for ``"ok"``, the value an
+        ``"infeasible"`` point reported (NaN if none), NaN for ``"failed"``. The score model is
+        fitted to it; the best point is the best ``value``.
     """
 
     x: FloatArray
@@ -109,6 +114,7 @@ class Evaluation:
     error: str = ""
     info: Mapping[str, Any] = field(default_factory=dict)
     constraints: FloatArray = field(default_factory=lambda: np.zeros(0))
+    score: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -176,7 +182,7 @@ class _Call:
             else:
                 out["error"] = f"non-finite objective value {value!r}"
         except Infeasible as exc:
-            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info, value=exc.value)
+            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info, infeasible_value=exc.value)
         except Exception as exc:
             out["error"] = f"{type(exc).__name__}: {exc}"
         out["seconds"] = time.perf_counter() - t0
@@ -186,11 +192,13 @@ class _Call:
 def _evaluation(rec: Mapping[str, Any]) -> Evaluation:
     ok = rec["status"] == "ok" and rec.get("value") is not None
     status: Status = "ok" if ok else ("infeasible" if rec["status"] == "infeasible" else "failed")
-    known = status != "failed" and rec.get("value") is not None
-    return Evaluation(np.asarray(rec["x"], dtype=float), float(rec["value"]) if known else math.nan, status,
+    value = float(rec["value"]) if ok else math.nan
+    other = rec.get("infeasible_value") if status == "infeasible" else None
+    return Evaluation(np.asarray(rec["x"], dtype=float), value, status,
                       float(rec.get("seconds") or 0.0), int(rec["round"]), int(rec["index"]),
                       str(rec.get("error", "")), dict(rec.get("info") or {}),
-                      np.array([math.nan if v is None else float(v) for v in rec.get("constraints") or []]))
+                      np.array([math.nan if v is None else float(v) for v in rec.get("constraints") or []]),
+                      value if ok else (math.nan if other is None else float(other)))
 
 
 def _outcome(info: Mapping[str, Any], key: str) -> float:
@@ -212,7 +220,8 @@ def _apply_constraints(out: dict[str, Any], limits: Mapping[str, float]) -> dict
     if out["status"] == "ok":
         for (k, lim), v in zip(limits.items(), vals, strict=True):
             if not v <= lim:  # NaN: not shown to be within
-                out.update(status="infeasible", error=f"Infeasible: outcome {k!r} = {v:.6g} above its limit {lim:.6g}")
+                out.update(status="infeasible", error=f"Infeasible: outcome {k!r} = {v:.6g} above its limit {lim:.6g}",
+                           value=None, infeasible_value=out["value"])
                 break
     return out
 
@@ -526,12 +535,12 @@ def _propose(history: list[Evaluation], poly: Polytope, lower: FloatArray, span:
              to_x: Callable[[FloatArray], FloatArray], limits: tuple[float, ...] = ()) -> list[FloatArray]:
     """The ``q`` points of round ``r`` (journalled ones are kept as evaluated)."""
     z_all = np.array([(e.x - lower) / span for e in history], dtype=float)
-    known = np.array([math.isfinite(e.value) for e in history])
+    known = np.array([math.isfinite(e.score) for e in history])
     if np.count_nonzero(known) < 2:
         zs = poly.uniform(q, rng)
         return [np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zs[j]) for j in range(q)]
     z = z_all[known]
-    ys, _, _ = _standardise(np.array([e.value for e in history], dtype=float)[known])
+    ys, _, _ = _standardise(np.array([e.score for e in history], dtype=float)[known])
     gp = fit_gp(z, ys, rng)
     feas = _feasibility(history, z_all, limits, rng)
     ok = np.array([e.status == "ok" for e in history])
