@@ -52,69 +52,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_real, fail
-from ..errors import SupportFemError
 from ..journal import Journal
+from ._evaluations import Evaluation, Infeasible, _apply_constraints, _Call, _evaluation
 from ._polytope import Polytope
-from ._surrogate import Acquisition, Feasibility, fit_gp, maximise_acquisition
+from ._surrogate import propose
 
 __all__ = ["Evaluation", "Infeasible", "OptimizeResult", "maximize"]
 
 FloatArray = NDArray[np.float64]
-Status = Literal["ok", "failed", "infeasible"]
-
-
-class Infeasible(SupportFemError):
-    """Raised by an objective for a point that violates a constraint only the evaluation can check
-    (e.g. ``p_max > p_lim``, or a belt that slides). ``info`` (a mapping) is journalled with the
-    evaluation; ``value``, the objective there when it is known, is journalled as its score (the
-    search's score model uses it: a constraint does not change the score)."""
-
-    def __init__(self, message: str, *, info: Mapping[str, Any] | None = None, value: float | None = None) -> None:
-        self.info = dict(info or {})
-        self.value = None if value is None or not math.isfinite(float(value)) else float(value)
-        super().__init__(message)
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """One evaluated point of a search.
-
-    Attributes
-    ----------
-    x
-        (d,) the point.
-    value
-        The objective there (NaN unless ``status == "ok"``).
-    status
-        ``"ok"``, ``"failed"`` (an exception or a non-finite value) or ``"infeasible"``.
-    seconds
-        Wall time of the evaluation [s].
-    round
-        0 for the initial design, else the round of the search that proposed it.
-    index
-        Position within its round.
-    error
-        ``"ExceptionType: message"`` of a failed or infeasible evaluation, else ``""``.
-    info
-        What the objective reported beside its value (e.g. the belt's metrics).
-    constraints
-        (m,) the outcomes of the search's ``constraints`` (in their order; NaN where not reported).
-    score
-        The objective's value wherever it is known: ``value`` for ``"ok"``, the value an
-        ``"infeasible"`` point reported (NaN if none), NaN for ``"failed"``. The score model is
-        fitted to it; the best point is the best ``value``.
-    """
-
-    x: FloatArray
-    value: float
-    status: Status
-    seconds: float
-    round: int
-    index: int
-    error: str = ""
-    info: Mapping[str, Any] = field(default_factory=dict)
-    constraints: FloatArray = field(default_factory=lambda: np.zeros(0))
-    score: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -159,71 +104,6 @@ class OptimizeResult:
     def n_evaluations(self) -> int:
         """Number of evaluations."""
         return len(self.history)
-
-
-# ---------------------------------------------------------------------------------------------- evaluation
-@dataclass(frozen=True)
-class _Call:
-    """Picklable wrapper: evaluates the objective, never raises."""
-
-    objective: Callable[[FloatArray], Any]
-
-    def __call__(self, x: FloatArray) -> dict[str, Any]:
-        t0 = time.perf_counter()
-        out: dict[str, Any] = {"value": None, "status": "failed", "error": "", "info": {}}
-        try:
-            raw = self.objective(np.array(x, dtype=float))
-            if isinstance(raw, tuple) and len(raw) == 2 and isinstance(raw[1], Mapping):
-                raw, info = raw
-                out["info"] = dict(info)
-            value = float(raw)
-            if math.isfinite(value):
-                out.update(value=value, status="ok")
-            else:
-                out["error"] = f"non-finite objective value {value!r}"
-        except Infeasible as exc:
-            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info, infeasible_value=exc.value)
-        except Exception as exc:
-            out["error"] = f"{type(exc).__name__}: {exc}"
-        out["seconds"] = time.perf_counter() - t0
-        return out
-
-
-def _evaluation(rec: Mapping[str, Any]) -> Evaluation:
-    ok = rec["status"] == "ok" and rec.get("value") is not None
-    status: Status = "ok" if ok else ("infeasible" if rec["status"] == "infeasible" else "failed")
-    value = float(rec["value"]) if ok else math.nan
-    other = rec.get("infeasible_value") if status == "infeasible" else None
-    return Evaluation(np.asarray(rec["x"], dtype=float), value, status,
-                      float(rec.get("seconds") or 0.0), int(rec["round"]), int(rec["index"]),
-                      str(rec.get("error", "")), dict(rec.get("info") or {}),
-                      np.array([math.nan if v is None else float(v) for v in rec.get("constraints") or []]),
-                      value if ok else (math.nan if other is None else float(other)))
-
-
-def _outcome(info: Mapping[str, Any], key: str) -> float:
-    v = info.get(key)
-    try:
-        return float(v) if v is not None else math.nan
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def _apply_constraints(out: dict[str, Any], limits: Mapping[str, float]) -> dict[str, Any]:
-    """``out`` of :class:`_Call` with the outcomes of ``limits`` and, for an ``"ok"`` point over one
-    of them (or not reporting it), status ``"infeasible"``."""
-    if not limits:
-        return out
-    info = out.get("info") or {}
-    vals = [_outcome(info, k) for k in limits]
-    out = {**out, "constraints": [v if math.isfinite(v) else None for v in vals]}
-    if out["status"] == "ok":
-        for (k, lim), v in zip(limits.items(), vals, strict=True):
-            if not v <= lim:  # NaN: not shown to be within
-                out.update(status="infeasible", error=f"Infeasible: outcome {k!r} = {v:.6g} above its limit {lim:.6g}",
-                           value=None, infeasible_value=out["value"])
-                break
-    return out
 
 
 # ---------------------------------------------------------------------------------------------- validation
@@ -449,7 +329,7 @@ def maximize(
                 from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
                 with threadpool_limits(1):  # small dense algebra: threads only contend
-                    xs = _propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
+                    xs = propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
                                   to_x, tuple(limits.values()))
                 seconds.append(time.perf_counter() - t0)
                 cpu.append(time.process_time() - c0)
@@ -500,61 +380,3 @@ def _open_journal(journal: Any, settings: dict[str, Any]) -> Journal | None:
 def _best(history: list[Evaluation]) -> float:
     vals = [e.value for e in history if e.status == "ok"]
     return max(vals) if vals else math.nan
-
-
-def _standardise(y: FloatArray) -> tuple[FloatArray, float, float]:
-    mean, sd = float(np.mean(y)), float(np.std(y))
-    sd = sd if sd > 1e-12 * max(1.0, abs(mean)) else 1.0
-    return (y - mean) / sd, mean, sd
-
-
-def _feasibility(history: list[Evaluation], z: FloatArray, limits: tuple[float, ...], rng: np.random.Generator,
-                 ) -> tuple[Feasibility, ...]:
-    """The feasibility processes: one per outcome constraint (fitted where the outcome is known) and,
-    when some evaluation failed, or was infeasible with every reported outcome within its limit
-    (e.g. a belt that slides), a ±1 label process of those points."""
-    out: list[Feasibility] = []
-    explained = np.zeros(len(history), dtype=bool)
-    for k, lim in enumerate(limits):
-        c = np.array([e.constraints[k] if e.constraints.size > k else math.nan for e in history], dtype=float)
-        known = np.isfinite(c)
-        explained |= known & (c > lim)  # an infeasible point this outcome explains
-        if np.count_nonzero(known) >= 2:
-            cs, mean, sd = _standardise(c[known])
-            out.append(Feasibility(fit_gp(z[known], cs, rng), (lim - mean) / sd))
-    bad = np.array([e.status == "failed" or (e.status == "infeasible" and not explained[i])
-                    for i, e in enumerate(history)])
-    if bad.any():
-        label = np.where(bad, 1.0, -1.0)  # the outcome "failed" must stay ≤ 0
-        out.append(Feasibility(fit_gp(z, label, rng), 0.0))
-    return tuple(out)
-
-
-def _propose(history: list[Evaluation], poly: Polytope, lower: FloatArray, span: FloatArray, q: int, xi: float,
-             rng: np.random.Generator, done: Mapping[tuple[int, int], Mapping[str, Any]], r: int,
-             to_x: Callable[[FloatArray], FloatArray], limits: tuple[float, ...] = ()) -> list[FloatArray]:
-    """The ``q`` points of round ``r`` (journalled ones are kept as evaluated)."""
-    z_all = np.array([(e.x - lower) / span for e in history], dtype=float)
-    known = np.array([math.isfinite(e.score) for e in history])
-    if np.count_nonzero(known) < 2:
-        zs = poly.uniform(q, rng)
-        return [np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zs[j]) for j in range(q)]
-    z = z_all[known]
-    ys, _, _ = _standardise(np.array([e.score for e in history], dtype=float)[known])
-    gp = fit_gp(z, ys, rng)
-    feas = _feasibility(history, z_all, limits, rng)
-    ok = np.array([e.status == "ok" for e in history])
-    order = np.argsort(-np.array([e.value if e.status == "ok" else -np.inf for e in history]))
-    z_best = z_all[order[: min(4, int(np.count_nonzero(ok)))]]
-    floor = float(np.min(ys))
-    xs: list[FloatArray] = []
-    for j in range(q):
-        if j > 0:  # kriging believer: the previous point's prediction taken as its value
-            zb = (xs[-1] - lower) / span
-            z = np.vstack([z, zb])
-            z_all = np.vstack([z_all, zb])
-            ys = np.append(ys, gp.predict(zb[None, :])[0])
-            gp = fit_gp(z, ys, rng, kernel=gp.kernel_)
-        zj = maximise_acquisition(Acquisition(gp, xi, floor, feas), poly, z_all, z_best, rng)
-        xs.append(np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zj))
-    return xs

@@ -11,12 +11,17 @@ starts drawn from the round's random stream).
 The acquisition is UCB, ``a(z) = μ(z) + ξ σ(z)`` (eq. 10), maximised over the polytope by SLSQP
 with the polytope's faces as a :class:`scipy.optimize.LinearConstraint`, from several starts:
 the best evaluated points and random feasible points; each result is pulled inside the
-polytope (:meth:`Polytope.pull_inside`), so every proposed point is feasible to round-off.
+polytope (:meth:`Polytope.pull_inside`), so every proposed point is feasible to round-off. With
+revealed constraints or failures the acquisition is weighted by the probability of feasibility
+(:class:`Acquisition`); :func:`propose` builds the processes of a round from the evaluations so far
+(see :mod:`._search`, "Constraints an evaluation reveals, and failures").
 """
 
 from __future__ import annotations
 
+import math
 import warnings
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,6 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import LinearConstraint, minimize
 
+from ._evaluations import Evaluation
 from ._polytope import Polytope
 
 FloatArray = NDArray[np.float64]
@@ -178,3 +184,62 @@ def maximise_acquisition(
     # every local optimum is an evaluated point: the best fresh random feasible point
     fresh = [r for r in randoms if np.min(np.linalg.norm(z_seen - r, axis=1)) > min_distance]
     return np.asarray(fresh[0] if fresh else randoms[0], dtype=float)
+
+
+# ---------------------------------------------------------------------------------------------- a round's proposal
+def _standardise(y: FloatArray) -> tuple[FloatArray, float, float]:
+    mean, sd = float(np.mean(y)), float(np.std(y))
+    sd = sd if sd > 1e-12 * max(1.0, abs(mean)) else 1.0
+    return (y - mean) / sd, mean, sd
+
+
+def _feasibility(history: list[Evaluation], z: FloatArray, limits: tuple[float, ...], rng: np.random.Generator,
+                 ) -> tuple[Feasibility, ...]:
+    """The feasibility processes: one per outcome constraint (fitted where the outcome is known) and,
+    when some evaluation failed, or was infeasible with every reported outcome within its limit
+    (e.g. a belt that slides), a ±1 label process of those points."""
+    out: list[Feasibility] = []
+    explained = np.zeros(len(history), dtype=bool)
+    for k, lim in enumerate(limits):
+        c = np.array([e.constraints[k] if e.constraints.size > k else math.nan for e in history], dtype=float)
+        known = np.isfinite(c)
+        explained |= known & (c > lim)  # an infeasible point this outcome explains
+        if np.count_nonzero(known) >= 2:
+            cs, mean, sd = _standardise(c[known])
+            out.append(Feasibility(fit_gp(z[known], cs, rng), (lim - mean) / sd))
+    bad = np.array([e.status == "failed" or (e.status == "infeasible" and not explained[i])
+                    for i, e in enumerate(history)])
+    if bad.any():
+        label = np.where(bad, 1.0, -1.0)  # the outcome "failed" must stay ≤ 0
+        out.append(Feasibility(fit_gp(z, label, rng), 0.0))
+    return tuple(out)
+
+
+def propose(history: list[Evaluation], poly: Polytope, lower: FloatArray, span: FloatArray, q: int, xi: float,
+             rng: np.random.Generator, done: Mapping[tuple[int, int], Mapping[str, Any]], r: int,
+             to_x: Callable[[FloatArray], FloatArray], limits: tuple[float, ...] = ()) -> list[FloatArray]:
+    """The ``q`` points of round ``r`` (journalled ones are kept as evaluated)."""
+    z_all = np.array([(e.x - lower) / span for e in history], dtype=float)
+    known = np.array([math.isfinite(e.score) for e in history])
+    if np.count_nonzero(known) < 2:
+        zs = poly.uniform(q, rng)
+        return [np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zs[j]) for j in range(q)]
+    z = z_all[known]
+    ys, _, _ = _standardise(np.array([e.score for e in history], dtype=float)[known])
+    gp = fit_gp(z, ys, rng)
+    feas = _feasibility(history, z_all, limits, rng)
+    ok = np.array([e.status == "ok" for e in history])
+    order = np.argsort(-np.array([e.value if e.status == "ok" else -np.inf for e in history]))
+    z_best = z_all[order[: min(4, int(np.count_nonzero(ok)))]]
+    floor = float(np.min(ys))
+    xs: list[FloatArray] = []
+    for j in range(q):
+        if j > 0:  # kriging believer: the previous point's prediction taken as its value
+            zb = (xs[-1] - lower) / span
+            z = np.vstack([z, zb])
+            z_all = np.vstack([z_all, zb])
+            ys = np.append(ys, gp.predict(zb[None, :])[0])
+            gp = fit_gp(z, ys, rng, kernel=gp.kernel_)
+        zj = maximise_acquisition(Acquisition(gp, xi, floor, feas), poly, z_all, z_best, rng)
+        xs.append(np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zj))
+    return xs
