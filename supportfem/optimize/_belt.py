@@ -23,8 +23,12 @@ reference schemes are untouched (at the base values ``L`` equals theirs).
 defaults ``λ = (1, 0.5, 0.25, 0.25)``, ``Γ_ref = 0.2``, ``Π_ref = 500 Pa``, ``Δ_ref = 2 mm``,
 ``R_ref = 1``, ``R`` = :func:`~supportfem.design.manufacturing_complexity`; see
 :class:`~supportfem.metrics.ComfortParameters`), aggregated over the postures and bodies by the
-mean or the worst case. A design whose peak pressure exceeds ``p_lim`` in any solve, or that
-slides or loses contact, raises :class:`Infeasible`; a solve that fails raises (a failed evaluation).
+mean or the worst case. A design whose peak pressure exceeds ``p_lim`` in any solve raises
+:class:`Infeasible` with its score (``value``) and peak (``info["max_peak_kPa"]``): the search
+models the score and the peak separately (:attr:`BeltObjective.outcome_constraints`), so a design
+over the limit teaches it where the limit lies instead of posing as a bad score. A design that
+slides or loses contact raises :class:`Infeasible` without a score; a solve that fails raises (a
+failed evaluation).
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._study_settings import digest
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..design import BeltDesign, BeltPattern, ManufacturingLimits, Placement, gradient_scheme, uniform_scheme
 from ..metrics.comfort import DEFAULT, ComfortParameters
@@ -237,6 +242,13 @@ class BeltObjective:
         ``p_lim`` [Pa] of the constraint ``p_max ≤ p_lim`` (default ``params.pressure_limit``).
     solve
         The solve function (default :func:`supportfem.solve_wearing`).
+    sequence
+        A :class:`~supportfem.PostureSequence`: score a design by the sequence comfort of eq. 15
+        through it (:mod:`._belt_motion`; ``postures`` is then not used), with ``p_max ≤ p_lim`` over
+        every frame still the constraint. ``None`` (default): ``Q`` over ``postures``.
+    motion_solve
+        The motion function ``(design, torso, sequence, **kw) -> MotionResult`` (default
+        :func:`supportfem.motion.design_motion`).
     """
 
     space: BeltDesignSpace
@@ -249,6 +261,8 @@ class BeltObjective:
     params: ComfortParameters = DEFAULT
     pressure_limit: float | None = None
     solve: Callable[..., Any] | None = None
+    sequence: Any = None
+    motion_solve: Callable[..., Any] | None = None
 
     def __post_init__(self) -> None:
         from ..study import DEFAULT_POSTURES
@@ -272,6 +286,14 @@ class BeltObjective:
             raise fail("params", "a ComfortParameters", type(self.params).__name__)
         if self.pressure_limit is not None:
             check_positive(self.pressure_limit, "pressure_limit")
+        if self.sequence is not None:
+            from .. import PostureSequence
+
+            if not isinstance(self.sequence, PostureSequence):
+                raise fail("sequence", "None or a PostureSequence", type(self.sequence).__name__)
+        if self.motion_solve is not None and not callable(self.motion_solve):
+            raise fail("motion_solve", "None or a callable (design, torso, sequence, **kw) -> MotionResult",
+                       type(self.motion_solve).__name__)
 
     @property
     def p_lim(self) -> float:
@@ -279,13 +301,21 @@ class BeltObjective:
         return self.params.pressure_limit if self.pressure_limit is None else float(self.pressure_limit)
 
     @property
+    def outcome_constraints(self) -> dict[str, float]:
+        """``{"max_peak_kPa": p_lim [kPa]}``: the limit :func:`maximize` models as its own surrogate
+        (the peak over every solve is reported in ``info`` also for a design over the limit)."""
+        return {"max_peak_kPa": 1e-3 * self.p_lim}
+
+    @property
     def journal_key(self) -> dict[str, Any]:
         """What identifies this objective in a search journal."""
-        return {"belt_objective": 1, "space": self.space.describe(), "subjects": [list(s) for s in self.subjects],
+        return {"belt_objective": 2, "space": self.space.describe(), "subjects": [list(s) for s in self.subjects],
                 "postures": list(self.postures), "aggregate": self.aggregate, "element_size": self.element_size,
                 "resolution": self.resolution, "friction": self.friction, "p_lim": self.p_lim,
                 "params": repr(self.params),
-                "solve": None if self.solve is None else f"{self.solve.__module__}.{self.solve.__qualname__}"}
+                "solve": None if self.solve is None else f"{self.solve.__module__}.{self.solve.__qualname__}",
+                **({} if self.sequence is None else {"sequence": digest(self.sequence), "motion_solve": _name(
+                    self.motion_solve)})}
 
     def solves(self, x: ArrayLike) -> list[dict[str, Any]]:
         """One row per body × posture (:meth:`ComparisonTable.wide`) of the design ``x`` (d,)."""
@@ -304,6 +334,10 @@ class BeltObjective:
         return table.wide()
 
     def __call__(self, x: ArrayLike) -> tuple[float, dict[str, Any]]:
+        if self.sequence is not None:
+            from ._belt_motion import motion_score
+
+            return motion_score(self, x)
         rows = self.solves(x)
         failed = [r for r in rows if r["status"] == "failed"]
         if failed:
@@ -318,8 +352,12 @@ class BeltObjective:
             raise Infeasible(f"{bad[0]['posture']}: the belt does not hold ({bad[0]['status']})", info=info)
         if not info["max_peak_kPa"] <= 1e-3 * self.p_lim:  # NaN (a peak not reported): not shown to be within
             raise Infeasible(f"peak pressure {info['max_peak_kPa']:.3g} kPa above p_lim = {1e-3 * self.p_lim:.3g} kPa",
-                             info=info)
+                             info=info, value=value)
         return value, info
+
+
+def _name(f: Callable[..., Any] | None) -> str | None:
+    return None if f is None else f"{f.__module__}.{f.__qualname__}"
 
 
 _REPORTED = ("design_score", "support_force_N", "support_efficiency", "peak_pressure_kPa", "mean_pressure_kPa",

@@ -7,10 +7,25 @@ fitted to everything evaluated so far (:mod:`._surrogate`). A batch is built by 
 believer*: after each point of the batch, the process is refitted (hyperparameters kept) as if
 the objective there equalled the prediction, and the next point is sought.
 
-**Failures.** An evaluation that raises, or returns a non-finite value, is recorded with status
-``"failed"`` (its error in ``error``); one that raises :class:`Infeasible` (e.g. a design over a
-pressure limit) with status ``"infeasible"``. Neither ends the run; the surrogate sees both as
-the worst value evaluated so far (pushing the search away from them).
+**Constraints an evaluation reveals, and failures.** ``constraints`` names outcomes the objective
+reports in its ``info`` mapping that must not exceed a limit (e.g. ``{"max_peak_kPa": 3.3}``, the
+``p_max ≤ p_lim`` of a belt); a point over a limit is recorded with status ``"infeasible"`` (its
+score and outcomes kept: ``Evaluation.score``, ``.constraints``; journalled as ``infeasible_value``,
+``value`` staying null). An objective may also raise :class:`Infeasible` itself (with ``value``
+and ``info`` when it knows them). An evaluation that raises anything else, or returns a
+non-finite value, is recorded with status ``"failed"`` (its error in ``error``). None of them ends
+the run, and none distorts the score model:
+
+* the score process is fitted to every point whose score is known — feasible or not: a limit on
+  the peak pressure does not make the score there low, and a made-up value (e.g. the worst score
+  seen) would put a cliff where the constrained optimum usually lies, on the limit, and drive the
+  search away from it;
+* every constraint gets its own process (fitted to the outcome wherever it was reported), and the
+  points that failed (or were infeasible without a reported outcome over its limit, e.g. a belt
+  that slides) a ±1 label process (+1 there, −1 at every other point; its prior mean 0 gives a
+  point far from every evaluation a probability ½ of evaluating);
+* the acquisition is UCB weighted by the probability of feasibility,
+  ``(μ + ξσ − f₀) · Π_k Φ((c_k − μ_k)/s_k)`` (:class:`._surrogate.Acquisition`).
 
 **Reproducibility and resume.** Every random choice of round ``r`` (the Latin hypercube at
 ``r = 0``, the hyperparameter restarts and the random starts of the acquisition) comes from
@@ -37,58 +52,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_array, check_int, check_real, fail
-from ..errors import SupportFemError
 from ..journal import Journal
+from ._evaluations import Evaluation, Infeasible, _apply_constraints, _Call, _evaluation
 from ._polytope import Polytope
-from ._surrogate import fit_gp, maximise_ucb
+from ._surrogate import propose
 
 __all__ = ["Evaluation", "Infeasible", "OptimizeResult", "maximize"]
 
 FloatArray = NDArray[np.float64]
-Status = Literal["ok", "failed", "infeasible"]
-
-
-class Infeasible(SupportFemError):
-    """Raised by an objective for a point that violates a constraint only the evaluation can check
-    (e.g. ``p_max > p_lim``). ``info`` (a mapping) is journalled with the evaluation."""
-
-    def __init__(self, message: str, *, info: Mapping[str, Any] | None = None) -> None:
-        self.info = dict(info or {})
-        super().__init__(message)
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """One evaluated point of a search.
-
-    Attributes
-    ----------
-    x
-        (d,) the point.
-    value
-        The objective there (NaN unless ``status == "ok"``).
-    status
-        ``"ok"``, ``"failed"`` (an exception or a non-finite value) or ``"infeasible"``.
-    seconds
-        Wall time of the evaluation [s].
-    round
-        0 for the initial design, else the round of the search that proposed it.
-    index
-        Position within its round.
-    error
-        ``"ExceptionType: message"`` of a failed or infeasible evaluation, else ``""``.
-    info
-        What the objective reported beside its value (e.g. the belt's metrics).
-    """
-
-    x: FloatArray
-    value: float
-    status: Status
-    seconds: float
-    round: int
-    index: int
-    error: str = ""
-    info: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -135,42 +106,6 @@ class OptimizeResult:
         return len(self.history)
 
 
-# ---------------------------------------------------------------------------------------------- evaluation
-@dataclass(frozen=True)
-class _Call:
-    """Picklable wrapper: evaluates the objective, never raises."""
-
-    objective: Callable[[FloatArray], Any]
-
-    def __call__(self, x: FloatArray) -> dict[str, Any]:
-        t0 = time.perf_counter()
-        out: dict[str, Any] = {"value": None, "status": "failed", "error": "", "info": {}}
-        try:
-            raw = self.objective(np.array(x, dtype=float))
-            if isinstance(raw, tuple) and len(raw) == 2 and isinstance(raw[1], Mapping):
-                raw, info = raw
-                out["info"] = dict(info)
-            value = float(raw)
-            if math.isfinite(value):
-                out.update(value=value, status="ok")
-            else:
-                out["error"] = f"non-finite objective value {value!r}"
-        except Infeasible as exc:
-            out.update(status="infeasible", error=f"Infeasible: {exc}", info=exc.info)
-        except Exception as exc:
-            out["error"] = f"{type(exc).__name__}: {exc}"
-        out["seconds"] = time.perf_counter() - t0
-        return out
-
-
-def _evaluation(rec: Mapping[str, Any]) -> Evaluation:
-    ok = rec["status"] == "ok" and rec.get("value") is not None
-    return Evaluation(np.asarray(rec["x"], dtype=float), float(rec["value"]) if ok else math.nan,
-                      "ok" if ok else ("infeasible" if rec["status"] == "infeasible" else "failed"),
-                      float(rec.get("seconds") or 0.0), int(rec["round"]), int(rec["index"]),
-                      str(rec.get("error", "")), dict(rec.get("info") or {}))
-
-
 # ---------------------------------------------------------------------------------------------- validation
 def _check_bounds(bounds: ArrayLike) -> tuple[FloatArray, FloatArray]:
     b = check_array(bounds, "bounds")
@@ -197,6 +132,19 @@ def _check_constraints(A_ub: ArrayLike | None, b_ub: ArrayLike | None, d: int) -
     if b.shape != (A.shape[0],):
         raise fail("b_ub", f"an ({A.shape[0]},) array (one bound per row of A_ub)", f"shape {b.shape}")
     return A, b
+
+
+def _check_limits(constraints: Any, objective: Any) -> dict[str, float]:
+    if constraints is None:
+        constraints = getattr(objective, "outcome_constraints", None) or {}
+    if not isinstance(constraints, Mapping):
+        raise fail("constraints", "None or a mapping {info key: upper limit}", type(constraints).__name__)
+    out: dict[str, float] = {}
+    for k, v in constraints.items():
+        if not isinstance(k, str):
+            raise fail("constraints", "string keys (names of the objective's info entries)", k)
+        out[k] = check_real(v, f"constraints[{k!r}]")
+    return out
 
 
 def _objective_key(objective: Any, key: Any) -> Any:
@@ -226,6 +174,7 @@ def maximize(
     seed: int | None = None,
     progress: bool = False,
     strategy: Literal["surrogate", "random"] = "surrogate",
+    constraints: Mapping[str, float] | None = None,
 ) -> OptimizeResult:
     """Maximise ``objective`` over ``{x : lower ≤ x ≤ upper, A_ub x ≤ b_ub}`` (see the module docstring).
 
@@ -264,6 +213,11 @@ def maximize(
         ``"surrogate"`` (the search above) or ``"random"``: the same budget, rounds, journal and
         executor, but every point drawn uniformly from the feasible set (independent hit-and-run
         samples from round ``r``'s stream) — the baseline a surrogate search must beat.
+    constraints
+        ``{name: limit}``: outcomes ``info[name] ≤ limit`` the objective reports (returned with its
+        value, or in an :class:`Infeasible`'s ``info``); a point over a limit (or not reporting it) is
+        infeasible, and each outcome gets its own surrogate (see the module docstring). Default: the
+        objective's ``outcome_constraints`` attribute, else none.
     """
     if not callable(objective):
         raise fail("objective", "a callable objective(x) -> float", type(objective).__name__)
@@ -286,11 +240,14 @@ def maximize(
         raise fail("progress", "a bool", progress)
     if strategy not in ("surrogate", "random"):
         raise fail("strategy", "'surrogate' or 'random'", strategy)
+    limits = _check_limits(constraints, objective)
     span = upper - lower
     poly = Polytope(A * span[None, :], b - A @ lower)
     settings = search_settings(lower, upper, A, b, n0, nr, q, ucb, root, _objective_key(objective, objective_key))
     if strategy == "random":
         settings["strategy"] = "random"
+    if limits:
+        settings["constraints"] = limits
     jr = _open_journal(journal, settings)
     done: dict[tuple[int, int], dict[str, Any]] = {}
     if jr is not None:
@@ -337,7 +294,7 @@ def maximize(
         history.extend(_evaluation(recs[j]) for j in range(len(xs)))
 
     def _finish(r: int, j: int, x: FloatArray, out: Mapping[str, Any]) -> dict[str, Any]:
-        rec = {"round": r, "index": j, "x": [float(v) for v in x], **out}
+        rec = {"round": r, "index": j, "x": [float(v) for v in x], **_apply_constraints(dict(out), limits)}
         if jr is not None:
             jr.append(rec)
         done[(r, j)] = rec
@@ -372,8 +329,8 @@ def maximize(
                 from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
 
                 with threadpool_limits(1):  # small dense algebra: threads only contend
-                    xs = _propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
-                                  to_x)
+                    xs = propose(history, poly, lower, span, q, ucb, np.random.default_rng([root, r]), done, r,
+                                  to_x, tuple(limits.values()))
                 seconds.append(time.perf_counter() - t0)
                 cpu.append(time.process_time() - c0)
             evaluate(r, xs)
@@ -423,35 +380,3 @@ def _open_journal(journal: Any, settings: dict[str, Any]) -> Journal | None:
 def _best(history: list[Evaluation]) -> float:
     vals = [e.value for e in history if e.status == "ok"]
     return max(vals) if vals else math.nan
-
-
-def _training(history: list[Evaluation], lower: FloatArray, span: FloatArray) -> tuple[FloatArray, FloatArray]:
-    z = np.array([(e.x - lower) / span for e in history], dtype=float)
-    ok = np.array([e.status == "ok" for e in history])
-    y = np.array([e.value for e in history], dtype=float)
-    y[~ok] = np.min(y[ok])
-    return z, y
-
-
-def _propose(history: list[Evaluation], poly: Polytope, lower: FloatArray, span: FloatArray, q: int, xi: float,
-             rng: np.random.Generator, done: Mapping[tuple[int, int], Mapping[str, Any]], r: int,
-             to_x: Callable[[FloatArray], FloatArray]) -> list[FloatArray]:
-    """The ``q`` points of round ``r`` (journalled ones are kept as evaluated)."""
-    if not any(e.status == "ok" for e in history):
-        zs = poly.uniform(q, rng)
-        return [np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zs[j]) for j in range(q)]
-    z, y = _training(history, lower, span)
-    mean, sd = float(np.mean(y)), float(np.std(y))
-    sd = sd if sd > 1e-12 * max(1.0, abs(mean)) else 1.0
-    ys = (y - mean) / sd
-    gp = fit_gp(z, ys, rng)
-    xs: list[FloatArray] = []
-    for j in range(q):
-        if j > 0:  # kriging believer: the previous point's prediction taken as its value
-            zb = (xs[-1] - lower) / span
-            z = np.vstack([z, zb])
-            ys = np.append(ys, gp.predict(zb[None, :])[0])
-            gp = fit_gp(z, ys, rng, kernel=gp.kernel_)
-        zj = maximise_ucb(gp, poly, z, ys, xi, rng)
-        xs.append(np.asarray(done[(r, j)]["x"], dtype=float) if (r, j) in done else to_x(zj))
-    return xs
