@@ -29,8 +29,8 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
     returns ``{"frames": table rows, "summary": {...}, "seconds": {...}}`` (differences against the
     quasi-static run; a damped run is named ``"<scheme>-b<β>"``)."""
     import supportfem as sf
+    from supportfem.bodies.sequences import PostureSequence
     from supportfem.cli import _DEFAULT, QUICK
-    from supportfem.geometry.posture import PostureSequence
     from supportfem.motion import design_motion
     from supportfem.study import default_designs
 

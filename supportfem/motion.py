@@ -1,6 +1,6 @@
 """A belt worn through a moving body: :func:`solve_motion` and its :class:`MotionResult`.
 
-The body is a sequence of :class:`~supportfem.geometry.trimesh.TriangulatedBody` frames sharing one
+The body is a sequence of :class:`~supportfem.bodies.TriangulatedBody` frames sharing one
 triangulation (e.g. ``PostureSequence.bodies(torso)``) at increasing ``times`` [s]. Frame 0 is
 donned by :func:`~supportfem.solver.wearing.solve_wearing`; every later frame is solved
 quasi-statically (or, with ``inertia``, as an implicit time step: :mod:`supportfem.solver.inertia`)
@@ -383,8 +383,8 @@ def _result(frames: list[WearingResult], table: _Table, t: FloatArray, bodies: l
 
 def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> MotionResult:
     """:func:`solve_motion` of a :class:`~supportfem.design.BeltDesign` on a
-    :class:`~supportfem.geometry.torso.PregnantTorso` through a
-    :class:`~supportfem.geometry.posture.PostureSequence`.
+    :class:`~supportfem.bodies.PregnantTorso` through a
+    :class:`~supportfem.bodies.PostureSequence`.
 
     The bodies are ``sequence.bodies(torso)`` at ``sequence.times``; the belt height, elastic field
     and soft-tissue contact come from ``design.wear_kwargs`` on the first posed body, the body load

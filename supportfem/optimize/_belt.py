@@ -40,10 +40,10 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._study_settings import digest
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..design import BeltDesign, BeltPattern, ManufacturingLimits, Placement, gradient_scheme, uniform_scheme
 from ..metrics.comfort import DEFAULT, ComfortParameters
+from ..study.settings import digest
 from ._search import Infeasible
 
 __all__ = ["BeltDesignSpace", "BeltObjective"]

@@ -1,6 +1,6 @@
 """Body-material coordinates of points near a triangulated body, and the inverse friction mobilisation.
 
-A point ``x`` near a :class:`~supportfem.geometry.trimesh.TriangulatedBody` is kept as the face it lies
+A point ``x`` near a :class:`~supportfem.bodies.TriangulatedBody` is kept as the face it lies
 over and its coordinates ``(s, t, w)`` in that face's frame, ``x = a + s (b − a) + t (c − a) + w n``
 (corners ``a, b, c``, unit normal ``n``); on the body with moved vertices (same triangles) the same
 coordinates give the point carried by the surface — exactly the rigidly moved point for a rigid motion.
