@@ -24,9 +24,9 @@ import supportfem as sf
 import supportfem.solver.wearing as wearing
 from supportfem.cli import main
 from supportfem.errors import InvalidInputError
-from supportfem.materials import default_contact
 from supportfem.materials.contact_law import PenaltyContact
 from supportfem.metrics import frame_metrics, support_target_mask
+from supportfem.solver import default_contact
 from supportfem.study import default_designs
 
 FABRIC = sf.FABRICS["power_net"]
