@@ -34,14 +34,14 @@ put back at ratio ``r = φ⁻¹(|f|/L)``, which reproduces its friction force ``
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_int, check_positive, check_real, fail
+from .._validation import check_choice, check_int, check_positive, check_real, fail
 from ..errors import ConvergenceError
 from ..geometry.pattern import Band, PatternMesh
 from ..geometry.trimesh import TriangulatedBody
@@ -52,7 +52,7 @@ from .contact import ContactEvaluation, NodalContact
 from .default_contact import default_contact
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
-from .newton import NewtonOptions
+from .newton import NewtonOptions, NewtonOutcome, newton
 from .result import WearingResult
 from .steps import WearingProblem, coulomb_fixed_point
 from .wearing import ElasticFieldLike, PatternLike, element_levels, pattern_mesh, solve_wearing
@@ -85,6 +85,18 @@ class MotionOptions:
         nodes is at the Coulomb limit is reported as ``"sliding"`` (no static equilibrium).
     slip_tolerance
         Slip [m] of a node in one frame above which it counts as slipping in that frame.
+    frame_solver
+        How a frame with friction is solved. ``"newton"``: Newton on the Coulomb residual itself
+        (the true limits ``μ A p(x)``, residual line search, the trust radius on every step) from
+        the carried belt, for at most ``newton_iterations`` iterations (and no more than 4 without
+        a new smallest residual); a frame it does not solve goes to the Coulomb fixed point from
+        the same start. ``"fixed_point"``: the fixed point of
+        frozen-limit energy minimisations of :func:`~supportfem.solver.wearing.solve_wearing`
+        (:func:`~.steps.coulomb_fixed_point`) directly. Both end at the same tolerances; the fixed
+        point needs one Newton solve per update of the limits, and on the torso after donning ~2/3
+        of the contact nodes are at their limit, so it spends ~5 solves on a frame.
+    newton_iterations
+        Iteration budget of the ``"newton"`` frame solve before the fixed point takes over.
     """
 
     rtol: float = 1e-8
@@ -95,6 +107,8 @@ class MotionOptions:
     trust_radius: float | None = None
     slide_fraction: float = 0.9
     slip_tolerance: float = 1e-6
+    frame_solver: Literal["newton", "fixed_point"] = "newton"
+    newton_iterations: int = 12
 
     def __post_init__(self) -> None:
         check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
@@ -106,6 +120,8 @@ class MotionOptions:
             check_positive(self.trust_radius, "trust_radius")
         check_real(self.slide_fraction, "slide_fraction", low=0.0, high=1.0, low_inclusive=False)
         check_real(self.slip_tolerance, "slip_tolerance", low=0.0)
+        check_choice(self.frame_solver, "frame_solver", ("newton", "fixed_point"))
+        check_int(self.newton_iterations, "newton_iterations", low=1)
 
 
 def _check_body(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
@@ -290,8 +306,7 @@ class MotionState:
             t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
             return "sliding" if float(np.linalg.norm(t.mean(axis=0))) > self.drift_limit else ""
 
-        out = coulomb_fixed_point(self.problem, start.ravel().copy(), self.free, self.mass, self.solve, self._opts(),
-                                  drift, self.options.coulomb_rtol, self.mu)
+        out = self._solve_frame(start.ravel().copy(), drift)
         if out.converged:
             return "converged", out.x, out.iterations, out.history
         if out.reason == "sliding":
@@ -304,6 +319,21 @@ class MotionState:
                     touching):
                 return "sliding", out.x, out.iterations, out.history
         return "failed", out.x, out.iterations, out.history
+
+    def _solve_frame(self, x0: FloatArray, drift: Callable[[FloatArray], str]) -> NewtonOutcome:
+        """One frictional load step from ``x0`` (see ``MotionOptions.frame_solver``)."""
+        o, opts = self.options, self._opts()
+        if self.mu > 0.0 and o.frame_solver == "newton":
+            first = newton(self.problem, x0, free=self.free, mass=self.mass, solve=self.solve,
+                           options=replace(opts, max_iterations=o.newton_iterations, stall_iterations=4), stop=drift)
+            if first.converged or first.reason == "sliding":
+                return first
+            fp = coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+                                     self.mu)
+            return NewtonOutcome(fp.x, fp.converged, first.iterations + fp.iterations, first.history + fp.history,
+                                 fp.reason)
+        return coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+                                   self.mu)
 
     def _commit(self, target: TriangulatedBody, x: FloatArray) -> tuple[ContactEvaluation, FloatArray]:
         """Accept ``x`` on ``target``: slip the nodes beyond their bound; returns the evaluation and
