@@ -314,3 +314,43 @@ def test_the_motion_journal_key_of_a_design_is_the_same_in_every_process() -> No
     runs = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
             for _ in range(2)}
     assert len(runs) == 1 and len(runs.pop().split()) == 3
+
+
+def _cone(tan_beta: float, z_belt: float) -> sf.TriangulatedBody:
+    """The cylinder's side tilted into a cone narrowing upward, ``r(z) = R − (z − z_belt) tan β``,
+    with the same triangulation (its radius at the belt's height stays ``R``)."""
+    base = _cylinder()
+    v = base.vertices.copy()
+    f = (RADIUS - (v[:, 2] - z_belt) * tan_beta) / RADIUS
+    v[:, 0] *= f
+    v[:, 1] *= f
+    return sf.TriangulatedBody(v, base.triangles, check=False)
+
+
+def test_creep_a_belt_pushed_up_a_steepening_cone_slides_and_says_so() -> None:
+    """A belt in hoop tension on a cone of half-angle β is pushed toward the narrow end: at every node
+    the friction must carry ``tan β`` times the normal force, whatever the tension (for a ring,
+    ``N cos β − F sin β = T/r`` and ``N sin β + F cos β = 0``). A cylinder steepened frame by frame
+    into a cone pulls the belt upward; with μ = 0.2 a static equilibrium exists while ``tan β`` is
+    below the smoothed law's stick range ``(1 − δ) μ = 0.19`` and none once ``tan β > μ``. So the
+    slide is bracketed: the frames at ``tan β`` = 0.09 and 0.18 converge and the belt creeps (the
+    band's edges change radius by ``±(w/2) tan β`` and give way) by far less than the drift that
+    counts as sliding, the frame at 0.24 is reported as ``"sliding"`` with the belt moved up, and
+    the run ends there with its frames kept."""
+    mu, z_belt, max_drift = 0.2, -0.03, 0.005
+    tans = [0.0, 0.09, 0.18, 0.24, 0.30]
+    bodies = [_cone(t, z_belt) for t in tans]
+    res = sf.solve_motion(_band(), FABRIC, bodies, times=0.02 * np.arange(len(tans)), friction=mu,
+                          element_size=0.02, height=z_belt, max_drift=max_drift)
+    z = np.array([float(np.mean(f.positions[:, 2])) for f in res.frames])
+    assert res.frames[0].status == "converged" and abs(z[0] - z_belt) < 1e-6
+    held = [k for k, t in enumerate(tans) if t < (1.0 - 0.05) * mu]
+    assert held == [0, 1, 2]
+    assert all(res.metrics["status"][k] == "converged" for k in held)
+    creep = z[held] - z_belt
+    assert np.all(creep >= -1e-6) and np.max(creep) < 0.2 * max_drift
+    # reported, not lost: the first frame beyond the limit is the last one, marked as sliding, with the
+    # belt moved up the cone by more than all the creep before it
+    assert res.status == "sliding" and len(res.frames) == 4
+    assert res.metrics["status"][-1] == "sliding" and res.frames[-1].status == "sliding"
+    assert z[-1] - z[-2] > max(float(np.max(creep)), 1e-4)
