@@ -108,7 +108,7 @@ class MotionOptions:
     slide_fraction: float = 0.9
     slip_tolerance: float = 1e-6
     frame_solver: Literal["newton", "fixed_point"] = "newton"
-    newton_iterations: int = 16
+    newton_iterations: int = 20
 
     def __post_init__(self) -> None:
         check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
