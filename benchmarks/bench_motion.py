@@ -7,7 +7,7 @@ targets: 400 frames (8 s at 0.02 s) at the quick setting in ≤ 3 min on 2 cores
 default setting, a median of ≤ 4 Newton iterations per frame after donning.
 
 Run: ``python benchmarks/bench_motion.py [--duration 8] [--scheme uniform] [--sequence walking] [--default]
-[--rtol 1e-8] [--frame-solver newton|fixed_point]``.
+[--rtol 1e-8] [--frame-solver auto|newton|fixed_point]``.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def main() -> None:
     # (also runs against an older supportfem without ``frame_solver``, for a baseline in the same session)
     solvers = {f.name for f in dataclasses.fields(MotionOptions)} >= {"frame_solver"}
     ap.add_argument("--frame-solver", default=getattr(MotionOptions, "frame_solver", "fixed_point"),
-                    choices=("newton", "fixed_point") if solvers else ("fixed_point",))
+                    choices=("auto", "newton", "fixed_point") if solvers else ("fixed_point",))
     args = ap.parse_args()
     extra = {"frame_solver": args.frame_solver} if solvers else {}
     options = MotionOptions(rtol=args.rtol, accept_rtol=max(args.rtol, MotionOptions.accept_rtol), **extra)

@@ -95,8 +95,14 @@ class MotionOptions:
         (:func:`~.steps.coulomb_fixed_point`) directly. Both end at the same tolerances; the fixed
         point needs one Newton solve per update of the limits, and on the torso after donning ~2/3
         of the contact nodes are at their limit, so it spends ~5 solves on a frame.
+        ``"auto"`` (default): ``"newton"``, except that after a frame whose Newton solve failed the
+        next ``newton_backoff`` solves go to the fixed point directly (a failed Newton solve costs
+        its iterations on top of the fixed point's: measured at the default setting, where the first
+        frames after donning defeat Newton, and on sliding frames).
     newton_iterations
         Iteration budget of the ``"newton"`` frame solve before the fixed point takes over.
+    newton_backoff
+        Solves that ``"auto"`` gives to the fixed point after a failed Newton solve.
     """
 
     rtol: float = 1e-8
@@ -107,8 +113,9 @@ class MotionOptions:
     trust_radius: float | None = None
     slide_fraction: float = 0.9
     slip_tolerance: float = 1e-6
-    frame_solver: Literal["newton", "fixed_point"] = "newton"
+    frame_solver: Literal["auto", "newton", "fixed_point"] = "auto"
     newton_iterations: int = 20
+    newton_backoff: int = 2
 
     def __post_init__(self) -> None:
         check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
@@ -120,8 +127,9 @@ class MotionOptions:
             check_positive(self.trust_radius, "trust_radius")
         check_real(self.slide_fraction, "slide_fraction", low=0.0, high=1.0, low_inclusive=False)
         check_real(self.slip_tolerance, "slip_tolerance", low=0.0)
-        check_choice(self.frame_solver, "frame_solver", ("newton", "fixed_point"))
+        check_choice(self.frame_solver, "frame_solver", ("auto", "newton", "fixed_point"))
         check_int(self.newton_iterations, "newton_iterations", low=1)
+        check_int(self.newton_backoff, "newton_backoff", low=0)
 
 
 def _check_body(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
@@ -173,6 +181,8 @@ class MotionState:
         self.positions = np.array(donned.positions, dtype=float)
         self.slip_total = np.array(donned.slip, dtype=float)
         self.iterations = 0
+        #: solves left that ``frame_solver="auto"`` gives to the fixed point directly
+        self._newton_skip = 0
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
         anchor = self.positions.copy() if donned.friction_anchors is None else np.array(donned.friction_anchors)
@@ -269,6 +279,7 @@ class MotionState:
         self.time = float(snapshot["time"])
         self.frame = int(snapshot["frame"])
         self.iterations = int(snapshot["iterations"])
+        self._newton_skip = 0
         self._store(np.asarray(snapshot["anchor"], dtype=float).copy())
 
     @property
@@ -323,11 +334,15 @@ class MotionState:
     def _solve_frame(self, x0: FloatArray, drift: Callable[[FloatArray], str]) -> NewtonOutcome:
         """One frictional load step from ``x0`` (see ``MotionOptions.frame_solver``)."""
         o, opts = self.options, self._opts()
-        if self.mu > 0.0 and o.frame_solver == "newton":
+        use_newton = o.frame_solver == "newton" or (o.frame_solver == "auto" and self._newton_skip == 0)
+        if o.frame_solver == "auto" and self._newton_skip > 0:
+            self._newton_skip -= 1
+        if self.mu > 0.0 and use_newton:
             first = newton(self.problem, x0, free=self.free, mass=self.mass, solve=self.solve,
                            options=replace(opts, max_iterations=o.newton_iterations, stall_iterations=4), stop=drift)
             if first.converged or first.reason == "sliding":
                 return first
+            self._newton_skip = o.newton_backoff
             fp = coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
                                      self.mu)
             return NewtonOutcome(fp.x, fp.converged, first.iterations + fp.iterations, first.history + fp.history,
