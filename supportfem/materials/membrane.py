@@ -111,8 +111,8 @@ def _principal_log_strain_jets(c: FloatArray) -> tuple[Jet, Jet]:
 
     ``μ1,2 = m ± r`` are the eigenvalues of ``C`` with ``m = (C11 + C22)/2``, ``q = (C11 − C22)/2``,
     ``r = √(q² + C12²)`` (``μ2 = det C / μ1`` to avoid cancellation); the eigenvalues must be distinct
-    (``r > 0``). Equal to ``(σ ± artanh √y)/2`` of :func:`_sigma_y` — the form the laws used to
-    build from a dozen jet operations — to round-off, at a fraction of the cost.
+    (``r > 0``). Equal to ``(σ ± artanh √y)/2`` of :func:`_sigma_y` to round-off, with fewer
+    operations than that form built from jets.
     """
     a, b, e = c[:, 0], c[:, 1], c[:, 2]
     n = len(c)

@@ -66,10 +66,9 @@ def smooth_query(
     it lies further inside. The answer is then that of the patch which holds the foot, whichever
     face of an edge the flat search returned: a point whose flat closest point is *on* an edge is
     equally close to both faces, and which one the search returns depends on where it started
-    (the faces of the previous call). The extrapolated patch of the other face gave a gap up to
-    1.8·10⁻⁵ m different on the torso (median 10⁻¹⁰ m) — a force that changed with the search
-    history at a fixed position, which stalled the Coulomb fixed point of a torso solve (limits
-    changing by 3–7·10⁻⁶ between two evaluations at the same state).
+    (the faces of the previous call). Keeping the patch that holds the foot makes the gap, and so
+    the contact force, a function of the position alone, independent of the search history; the
+    Coulomb fixed point of a solve needs two evaluations at the same state to agree.
     """
     vt, _, bgt = arrays
     face = np.array(hit.face, dtype=np.int64)

@@ -13,11 +13,9 @@ factorisation of a pattern and reused afterwards (``permc_spec="NATURAL"`` on th
 matrix, whose CSC data is gathered from ``A.data`` through a precomputed index map).
 From :data:`ND_MIN_DOFS` unknowns on (``ordering="auto"``) it orders instead by
 :func:`~supportfem.solver.ordering.nested_dissection_ordering` (computed
-from the graph of ``A`` alone, on the 3-dof node graph): measured on recorded wrap matrices
-(belt rings, 36 × 280 nodes at 20k triangles) the numeric factorisation is as fast as with MMD at
-5k triangles (fill 0.92M vs 0.90M), 1.15× faster at 20k (fill 4.70M vs 4.81M, 0.35 s vs 0.40 s)
-and 1.47× faster at 80k (fill 23.4M vs 27.0M, 1.64 s vs 2.41 s) for an ordering cost of
-26 / 86 / 350 ms (MMD: ~5 / 50 / 340 ms inside the first factorisation).
+from the graph of ``A`` alone, on the 3-dof node graph): on wrap matrices (belt rings) it gives
+less fill than MMD from about that size on, and the gap grows with the mesh, while below it MMD's
+cheaper ordering wins.
 ``"pardiso"``: MKL PARDISO through the optional ``pypardiso`` package (``pip install
 supportfem[fast]``) as a real symmetric indefinite matrix (``mtype = -2``, upper triangle,
 Bunch–Kaufman pivoting with pivot perturbation and iterative refinement), the symbolic analysis
@@ -25,8 +23,8 @@ Bunch–Kaufman pivoting with pivot perturbation and iterative refinement), the 
 ``"pyamg"``: GMRES preconditioned by pyamg smoothed aggregation, only for experiments — on the
 wrap operators (a nearly free sliding mode, relaxed elements with 10⁻³ stiffness, a contact
 penalty 100× the membrane stiffness) smoothed aggregation with 3×3 blocks and the translations
-as near-nullspace needs 150–300 CG iterations for 1e-10 at 20k triangles (measured: 10–30×
-slower than a factorisation), so it is not used by ``"auto"``.
+as near-nullspace needs hundreds of iterations for 1e-10 (an order of magnitude slower than a
+factorisation), so it is not used by ``"auto"``.
 
 Every solve checks its result: a non-finite ``x`` or a relative residual ``|A x − b| / |b|``
 above ``1e-8`` (backward-stable factorisations give ~1e-14; PARDISO's perturbed pivots of a
@@ -74,8 +72,8 @@ LINEAR_SOLVERS = ("auto", "superlu", "pardiso", "pyamg")
 #: fill-reducing orderings of :class:`SuperLUSolver`
 ORDERINGS = ("auto", "mmd", "nd")
 
-#: ``ordering="auto"`` takes the nested dissection from this many unknowns on (measured on the
-#: wrap matrices: 0.94–0.98× MMD's speed at 8k dofs, 1.14× at 31k, 1.47× at 123k)
+#: ``ordering="auto"`` takes the nested dissection from this many unknowns on (on the wrap
+#: matrices it factorises faster than MMD from about this size on, slower below it)
 ND_MIN_DOFS = 20_000
 
 #: relative residual ``|A x − b| / |b|`` above which a solve is reported as failed
@@ -136,9 +134,9 @@ class SuperLUSolver:
         Newton matrices, partial pivoting where the shifted tangent is indefinite).
     ordering
         The fill-reducing ordering: ``"mmd"`` (SuperLU's ``MMD_AT_PLUS_A``), ``"nd"``
-        (:func:`~supportfem.solver.ordering.nested_dissection_ordering` of the node graph;
-        measured 1.0× / 1.15× / 1.47× faster factorisations at 5k / 20k / 80k triangles, see the
-        module docstring) or ``"auto"`` (default: ND from :data:`ND_MIN_DOFS` unknowns on).
+        (:func:`~supportfem.solver.ordering.nested_dissection_ordering` of the node graph; less
+        fill on large wrap matrices, see the module docstring) or ``"auto"`` (default: ND from
+        :data:`ND_MIN_DOFS` unknowns on).
 
     Notes
     -----
@@ -299,9 +297,8 @@ class PardisoSolver:
         set for the duration of each call only (Intel OpenMP's ``kmp_set_blocktime``; the
         runtime's own setting, 200 ms unless ``KMP_BLOCKTIME`` says otherwise, is restored after
         it). ``0`` (default): the threads sleep at once instead of competing for the cores with
-        the single-threaded assembly that follows every solve — 20k-triangle wrap on 2 cores
-        2.84–3.42 s → 2.26–2.82 s (three runs each in separate processes, same results; 5k
-        unchanged). ``None`` leaves the runtime alone; so does a PARDISO not linked to Intel
+        the single-threaded assembly that follows every solve (the results do not depend on
+        it). ``None`` leaves the runtime alone; so does a PARDISO not linked to Intel
         OpenMP.
 
     Notes
