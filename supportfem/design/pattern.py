@@ -30,7 +30,7 @@ import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -45,6 +45,12 @@ __all__ = [
     "BeltPattern",
     "pattern_length_for",
 ]
+
+#: how the band closes: a seamless loop or an overlapping hook-and-loop closure
+Closure = Literal["loop", "hook_and_loop"]
+
+#: where a hook-and-loop closure sits: on the front panel or the lumbar section
+ClosurePosition = Literal["front", "back"]
 
 
 ZONE_NAMES: tuple[str, ...] = ("lumbar", "side_waist", "front_support", "closure")
@@ -117,9 +123,9 @@ class BeltPattern:
     front_fraction: float = 0.30
     side_fraction: float = 0.20
     transition_fraction: float = 0.12
-    closure: str = "loop"
+    closure: Closure = "loop"
     overlap: float = 0.0
-    closure_position: str = "front"
+    closure_position: ClosurePosition = "front"
     closure_stiffness: float = 2.0
 
     def __post_init__(self) -> None:

@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 from .._typing import FloatArray
 from .._validation import fail
 from ..errors import InvalidInputError
 
-__all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "validate_points"]
+__all__ = ["MAX_FORCE_PER_WIDTH", "MAX_STRAIN", "MIN_STRAIN_STEP", "Branch", "Extrapolation", "validate_points"]
 
+#: Which branch of a cycled tensile test a curve is taken from
+Branch = Literal["loading", "unloading"]
+
+#: What a curve does beyond its last measured strain: continue with its end slope, or raise
+Extrapolation = Literal["linear", "raise"]
 
 #: Largest engineering strain [-] a tensile curve may reach (500 %). Elastic knits break at
 #: roughly 100–400 % elongation, so a curve beyond it is almost surely in percent (0…50 for

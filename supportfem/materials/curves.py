@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -26,7 +26,7 @@ from scipy.interpolate import PchipInterpolator
 from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
-from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, validate_points
+from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, Branch, Extrapolation, validate_points
 from ._pieces import _Pieces, _power_sums
 from .csv_import import read_columns
 from .tensile_record import BranchPoints, branch_points
@@ -67,8 +67,8 @@ class TensileCurve:
         strain: ArrayLike,
         force_per_width: ArrayLike,
         *,
-        branch: str = "loading",
-        extrapolation: str = "linear",
+        branch: Branch = "loading",
+        extrapolation: Extrapolation = "linear",
         name: str = "",
         residual_strain: float = 0.0,
         relaxation: float = 0.0,
@@ -78,8 +78,8 @@ class TensileCurve:
         eps = check_array(strain, "strain", ndim=1)
         force = check_array(force_per_width, "force_per_width", ndim=1)
         validate_points(eps, force, branch)
-        self.branch = check_choice(branch, "branch", ("loading", "unloading"))
-        self.extrapolation = check_choice(extrapolation, "extrapolation", ("linear", "raise"))
+        self.branch = cast(Branch, check_choice(branch, "branch", ("loading", "unloading")))
+        self.extrapolation = cast(Extrapolation, check_choice(extrapolation, "extrapolation", ("linear", "raise")))
         self.name = str(name)
         self.residual_strain = check_real(residual_strain, "residual_strain", low=-0.9)
         self.relaxation = check_real(relaxation, "relaxation", low=0.0, high=1.0, high_inclusive=False)
@@ -120,9 +120,9 @@ class TensileCurve:
         strain_unit: str = "fraction",
         cycle_index: ArrayLike | None = None,
         cycle: int | None = None,
-        branch: str = "unloading",
+        branch: Branch = "unloading",
         relaxation: float = 0.0,
-        extrapolation: str = "linear",
+        extrapolation: Extrapolation = "linear",
         name: str = "",
         zero_force_tolerance: float | None = None,
         reversal_tolerance: float = 0.01,
@@ -158,9 +158,9 @@ class TensileCurve:
         extension_unit: str = "mm",
         strain_unit: str = "%",
         cycle: int | None = None,
-        branch: str = "unloading",
+        branch: Branch = "unloading",
         relaxation: float = 0.0,
-        extrapolation: str = "linear",
+        extrapolation: Extrapolation = "linear",
         name: str | None = None,
         delimiter: str | None = None,
         decimal: str = ".",

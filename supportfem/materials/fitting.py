@@ -31,6 +31,7 @@ from scipy.optimize import least_squares, lsq_linear
 from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import SupportFemWarning
+from ._curve_points import Branch, Extrapolation
 from .curves import TensileCurve
 
 __all__ = ["ClosedFormCurve", "FitBoundWarning", "FitResult", "fit_closed_form"]
@@ -72,8 +73,8 @@ class ClosedFormCurve(TensileCurve):
         params: Mapping[str, float],
         *,
         max_strain: float,
-        branch: str = "loading",
-        extrapolation: str = "linear",
+        branch: Branch = "loading",
+        extrapolation: Extrapolation = "linear",
         name: str = "",
         n_samples: int = 17,
     ) -> None:

@@ -57,6 +57,7 @@ import numpy as np
 
 from .._validation import check_choice, check_real, fail
 from ..errors import InvalidInputError, UnknownNameError
+from ._curve_points import Branch
 from .curves import TensileCurve
 from .fabric import Fabric
 
@@ -136,7 +137,7 @@ def _curves(spec: _Spec, name: str) -> dict[str, TensileCurve]:
 def library_fabric(
     name: str,
     *,
-    branch: str = "unloading",
+    branch: Branch = "unloading",
     relaxation: float = 0.0,
     orientation: float = 0.0,
 ) -> Fabric:

@@ -48,6 +48,7 @@ What happens to a record, in order
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
-from ._curve_points import MAX_STRAIN
+from ._curve_points import MAX_STRAIN, Branch, Extrapolation
 
 __all__ = ["FORCE_UNITS", "LENGTH_UNITS", "STRAIN_UNITS", "BranchPoints", "Rows", "branch_points"]
 
@@ -78,8 +79,8 @@ class BranchPoints:
 
     strain: FloatArray
     force_per_width: FloatArray
-    branch: str
-    extrapolation: str
+    branch: Branch
+    extrapolation: Extrapolation
     name: str
     residual_strain: float
     relaxation: float
@@ -115,9 +116,9 @@ def branch_points(
     strain_unit: str = "fraction",
     cycle_index: ArrayLike | None = None,
     cycle: int | None = None,
-    branch: str = "unloading",
+    branch: Branch = "unloading",
     relaxation: float = 0.0,
-    extrapolation: str = "linear",
+    extrapolation: Extrapolation = "linear",
     name: str = "",
     zero_force_tolerance: float | None = None,
     reversal_tolerance: float = 0.01,
@@ -162,7 +163,7 @@ def branch_points(
     if width > 1.0:
         raise fail("specimen_width", "the specimen width in metres (e.g. 0.05 for 50 mm)", specimen_width)
     fu = check_choice(force_unit, "force_unit", tuple(FORCE_UNITS))
-    branch = check_choice(branch, "branch", ("loading", "unloading"))
+    branch = cast(Branch, check_choice(branch, "branch", ("loading", "unloading")))
     relax = check_real(relaxation, "relaxation", low=0.0, high=1.0, high_inclusive=False)
     check_choice(extrapolation, "extrapolation", ("linear", "raise"))
     rev_tol = check_real(reversal_tolerance, "reversal_tolerance", low=0.0, high=0.5, low_inclusive=False)

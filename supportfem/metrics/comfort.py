@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -51,6 +52,9 @@ __all__ = [
     "support_changes",
     "zone_metrics",
 ]
+
+#: which pressure the comfort index takes as the peak: the maximum or the 99th percentile
+PeakMeasure = Literal["peak", "p99"]
 
 BANDS = ("comfortable", "acceptable", "critical", "discomfort")
 """Names of the pressure comfort bands, from low to high pressure."""
@@ -118,7 +122,7 @@ class ComfortParameters:
     support_change_reference: float = 2.0
     pressure_limit: float = 3.3e3
     overpressure_weight: float = 2.0e-4
-    peak_measure: str = "peak"
+    peak_measure: PeakMeasure = "peak"
     abdominal_load: float = 60.0
     score_weights: tuple[float, float, float, float] = (1.0, 0.5, 0.25, 0.25)
     efficiency_reference: float = 0.2

@@ -33,7 +33,7 @@ then in ``result.info`` under the convention
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -59,6 +59,9 @@ __all__ = [
     "support_force_from_nodal_forces",
     "support_target_mask",
 ]
+
+#: which part of the nodal contact forces is lifted: the normal part or the total (with friction)
+ForceComponent = Literal["normal", "total"]
 
 
 UP = (0.0, 0.0, 1.0)
@@ -106,7 +109,7 @@ def support_force_from_nodal_forces(
     *,
     mask: ArrayLike | None = None,
     lift_direction: ArrayLike = UP,
-    component: str = "normal",
+    component: ForceComponent = "normal",
 ) -> float:
     """Lift along ``d`` of the nodal forces the belt exerts on the body, summed over ``Ω_s`` [N].
 

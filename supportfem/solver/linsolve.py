@@ -42,7 +42,7 @@ import importlib.util
 import os
 import sys
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -69,8 +69,14 @@ LinearSolver = Callable[[sp.csr_matrix, FloatArray], FloatArray]
 
 LINEAR_SOLVERS = ("auto", "superlu", "pardiso", "pyamg")
 
+#: the name of a linear solver (one of :data:`LINEAR_SOLVERS`)
+LinearSolverName = Literal["auto", "superlu", "pardiso", "pyamg"]
+
 #: fill-reducing orderings of :class:`SuperLUSolver`
 ORDERINGS = ("auto", "mmd", "nd")
+
+#: the name of a fill-reducing ordering (one of :data:`ORDERINGS`)
+Ordering = Literal["auto", "mmd", "nd"]
 
 #: ``ordering="auto"`` takes the nested dissection from this many unknowns on (on the wrap
 #: matrices it factorises faster than MMD from about this size on, slower below it)
@@ -149,7 +155,7 @@ class SuperLUSolver:
     orderings computed. Call signature: ``solver(A, b) -> x``.
     """
 
-    def __init__(self, *, diag_pivot_thresh: float = 0.01, ordering: str = "auto") -> None:
+    def __init__(self, *, diag_pivot_thresh: float = 0.01, ordering: Ordering = "auto") -> None:
         self.diag_pivot_thresh = check_real(diag_pivot_thresh, "diag_pivot_thresh", low=0.0, high=1.0)
         self.ordering = check_choice(ordering, "ordering", ORDERINGS)
         self._pattern = _PatternCache()

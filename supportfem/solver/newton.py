@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 import scipy.sparse as sp
@@ -39,6 +39,9 @@ from ..errors import NonFiniteError
 from .linsolve import LinearSolveError, LinearSolver
 
 __all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "non_finite", "proximal_newton"]
+
+#: the merit function of the line search: the energy (Armijo) or the residual norm
+LineSearch = Literal["energy", "residual"]
 
 
 #: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
@@ -104,7 +107,7 @@ class NewtonOptions:
 
     rtol: float = 1e-10
     max_iterations: int = 60
-    line_search: str = "energy"
+    line_search: LineSearch = "energy"
     initial_shift: float = 1e-8
     max_shift: float = 1e4
     backtracks: int = 8

@@ -30,7 +30,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -46,7 +46,7 @@ from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
 from .hold import ColumnHold, pattern_columns
 from .kernel import MembraneKernel
-from .linsolve import get_linear_solver
+from .linsolve import LinearSolverName, get_linear_solver
 from .newton import NewtonOptions, NewtonOutcome, newton
 from .placement import place_on_body
 from .progress import ProgressCallback, progress_reporter
@@ -54,6 +54,9 @@ from .result import WearingResult
 from .steps import WearingProblem, coulomb_fixed_point
 
 __all__ = ["Clamp", "EndLoad", "solve_wearing"]
+
+#: how a closed band is put on: held at its placement height while it settles, or free
+Donning = Literal["held", "free"]
 
 
 @dataclass(frozen=True)
@@ -155,13 +158,13 @@ def solve_wearing(
     initial_positions: ArrayLike | None = None,
     initial_state: WearingResult | None = None,
     continuation: Sequence[float] | None = None,
-    donning: str = "held",
+    donning: Donning = "held",
     vertical: ArrayLike = (0.0, 0.0, 1.0),
     load_steps: int = 4,
     max_drift: float | None = None,
     max_bisections: int = 4,
     slide_fraction: float = 0.9,
-    linear_solver: str = "superlu",
+    linear_solver: LinearSolverName = "superlu",
     rtol: float = 1e-10,
     accept_rtol: float = 1e-6,
     intermediate_rtol: float = 1e-5,
