@@ -201,11 +201,6 @@ class PregnantTorso(TriangulatedBody):
         zz = check_real(z, "z", low=self._shape.z_bottom, high=self._shape.z_top)
         return float(self._shape.front_y(np.asarray(zz), with_bulge=False))
 
-    def front_profile(self, z: float) -> float:
-        """y [m] of the anterior midline at height ``z`` (with the bulge)."""
-        zz = check_real(z, "z", low=self._shape.z_bottom, high=self._shape.z_top)
-        return float(self._shape.front_y(np.asarray(zz)))
-
     # ---------------------------------------------------------------- postures
     @property
     def skeleton(self) -> Skeleton:

@@ -5,7 +5,7 @@ A :class:`Jet` carries, for ``n`` quadrature points, a value ``val`` (n,), its g
 ``c = (C11, C22, C12)`` of the symmetric right Cauchy–Green tensor. Membrane laws are written
 once as plain arithmetic on jets; stress and the consistent tangent follow exactly, without
 hand-derived second derivatives. ``C12`` counts once: ``∂W/∂c3 = 2 ∂W/∂C12`` of the symmetric
-tensor derivative (see :func:`voigt_to_tensor`).
+tensor derivative: the stress is ``S11 = 2 ∂W/∂c1``, ``S22 = 2 ∂W/∂c2``, ``S12 = ∂W/∂c3``.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .._typing import FloatArray
 
-__all__ = ["Jet", "cauchy_green_jets", "voigt_to_tensor"]
+__all__ = ["Jet", "cauchy_green_jets"]
 
 Scalar = float | FloatArray
 
@@ -139,12 +139,3 @@ def cauchy_green_jets(c: FloatArray) -> tuple[Jet, Jet, Jet]:
         out.append(Jet(np.array(c[:, k], dtype=float), d, np.zeros((n, 3, 3))))
     del eye
     return out[0], out[1], out[2]
-
-
-def voigt_to_tensor(dw: FloatArray) -> FloatArray:
-    """Second Piola–Kirchhoff stress ``S = 2 ∂W/∂C`` (n, 2, 2) from ``∂W/∂c`` (n, 3)."""
-    s = np.empty((dw.shape[0], 2, 2))
-    s[:, 0, 0] = 2.0 * dw[:, 0]
-    s[:, 1, 1] = 2.0 * dw[:, 1]
-    s[:, 0, 1] = s[:, 1, 0] = dw[:, 2]
-    return s
