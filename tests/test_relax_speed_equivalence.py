@@ -16,8 +16,8 @@ import pytest
 
 from supportfem.materials import OrthotropicCurveLaw, TensileCurve
 from supportfem.materials._jet import Jet, cauchy_green_jets
+from supportfem.materials._joined import JoinedCurves
 from supportfem.materials._tension_field import relax
-from supportfem.materials.curves import JoinedCurves
 
 EPS = np.linspace(0.0, 0.8, 17)
 WALE = TensileCurve(EPS, 1200 * EPS * (1 + 0.5 * EPS + 1.0 * EPS**2), name="wale")

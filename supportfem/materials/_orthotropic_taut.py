@@ -15,7 +15,8 @@ import numpy as np
 from .._typing import FloatArray
 from ._jet import Jet
 from ._jetmath import arcsin, atan2, smooth_step
-from .curves import JoinedCurves, TensileCurve
+from ._joined import JoinedCurves
+from .curves import TensileCurve
 
 __all__ = ["HALF_PI", "OrthotropicTaut"]
 
