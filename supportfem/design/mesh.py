@@ -140,6 +140,36 @@ def _structured(length: float, width: float, element_size: float) -> MeshTri:
     return MeshTri.init_tensor(us, vs)
 
 
+def mapped_loop_mesh(u: FloatArray, lower: FloatArray, width: FloatArray, rows: int,
+                     length: float) -> tuple[MeshTri, IntArray]:
+    """Structured triangulation of a band of varying width over the columns ``u`` (k,) [m].
+
+    Column ``j`` runs from ``lower[j]`` to ``lower[j] + width[j]`` [m] in ``rows`` equal
+    divisions. Each quad is split along its shorter diagonal (ties: the diagonal mirrored about
+    ``u = length/2``). Returns the mesh (not seam-merged) and the (k, rows + 1) node numbers of
+    the grid.
+    """
+    nu, nv, L = len(u) - 1, rows, length
+    lo, wid = lower, width
+    t = np.arange(nv + 1) / nv
+    uu = np.repeat(u, nv + 1)
+    vv = (lo[:, None] + wid[:, None] * t[None, :]).ravel()
+    node = np.arange((nu + 1) * (nv + 1)).reshape(nu + 1, nv + 1)
+    a, b = node[:-1, :-1].ravel(), node[1:, :-1].ravel()
+    c, d = node[1:, 1:].ravel(), node[:-1, 1:].ravel()
+    len_ac = np.hypot(uu[c] - uu[a], vv[c] - vv[a])
+    len_bd = np.hypot(uu[d] - uu[b], vv[d] - vv[b])
+    left = 0.5 * (uu[a] + uu[b]) < 0.5 * L
+    tie = np.abs(len_ac - len_bd) <= 1e-9 * np.maximum(len_ac, len_bd)
+    use_ac = np.where(tie, left, len_ac < len_bd)
+    tri1 = np.where(use_ac[:, None], np.stack([a, b, c], 1), np.stack([a, b, d], 1))
+    tri2 = np.where(use_ac[:, None], np.stack([a, c, d], 1), np.stack([b, c, d], 1))
+    tris = np.empty((2 * len(a), 3), dtype=np.int64)
+    tris[0::2], tris[1::2] = tri1, tri2
+    m = MeshTri(np.vstack([uu, vv]), np.ascontiguousarray(tris.T))
+    return m, node
+
+
 def merge_seam(mesh: MeshTri, length: float) -> IntArray:
     """Node map that identifies vertices at ``u = length`` with those at ``u = 0`` (same ``v``)."""
     p = mesh.p

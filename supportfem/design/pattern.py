@@ -34,11 +34,10 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
-from skfem import MeshTri
 
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
-from .mesh import PatternMesh, ceil_count, check_mesh_size, merge_seam
+from .mesh import PatternMesh, ceil_count, check_mesh_size, mapped_loop_mesh, merge_seam
 
 __all__ = [
     "ZONE_NAMES",
@@ -389,25 +388,8 @@ class BeltPattern:
                         what=f"a belt pattern of loop length {L:g} m and width up to {widest:g} m")
         d_nodes = self._column_distances(h)
         u = self._u_from_d(d_nodes)
-        nu = len(u) - 1
         nv = max(1, math.ceil(max(self.front_width, self.side_width, self.back_width) / h - 1e-9))
-        lo, wid = self.lower_edge(u), self.width_at(u)
-        t = np.arange(nv + 1) / nv
-        uu = np.repeat(u, nv + 1)
-        vv = (lo[:, None] + wid[:, None] * t[None, :]).ravel()
-        node = np.arange((nu + 1) * (nv + 1)).reshape(nu + 1, nv + 1)
-        a, b = node[:-1, :-1].ravel(), node[1:, :-1].ravel()
-        c, d = node[1:, 1:].ravel(), node[:-1, 1:].ravel()
-        len_ac = np.hypot(uu[c] - uu[a], vv[c] - vv[a])
-        len_bd = np.hypot(uu[d] - uu[b], vv[d] - vv[b])
-        left = 0.5 * (uu[a] + uu[b]) < 0.5 * L
-        tie = np.abs(len_ac - len_bd) <= 1e-9 * np.maximum(len_ac, len_bd)
-        use_ac = np.where(tie, left, len_ac < len_bd)
-        tri1 = np.where(use_ac[:, None], np.stack([a, b, c], 1), np.stack([a, b, d], 1))
-        tri2 = np.where(use_ac[:, None], np.stack([a, c, d], 1), np.stack([b, c, d], 1))
-        tris = np.empty((2 * len(a), 3), dtype=np.int64)
-        tris[0::2], tris[1::2] = tri1, tri2
-        m = MeshTri(np.vstack([uu, vv]), np.ascontiguousarray(tris.T))
+        m, node = mapped_loop_mesh(u, self.lower_edge(u), self.width_at(u), nv, L)
         node_map = merge_seam(m, L)
         centroid_u = m.p[0, m.t].mean(axis=0)
         lower = np.unique(node_map[node[:, 0]])
