@@ -49,49 +49,15 @@ goes to the tree, so the answers stay exact whatever the mesh.
 
 from __future__ import annotations
 
-from typing import Protocol
-
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .._typing import BoolArray, FloatArray, IntArray
 from ._bounds import _dot, _edge_ratio_min, _limit, _separation
+from ._index_data import IndexData
 from ._kernels import _dist2
 
 __all__ = ["IndexData", "LocalCertificate"]
 
-
-class IndexData(Protocol):
-    """What a certificate reads of its index (:class:`~supportfem.query._closest.ClosestPointIndex` has it all)."""
-
-    @property
-    def vertices(self) -> FloatArray: ...
-    @property
-    def triangles(self) -> IntArray: ...
-    @property
-    def n_triangles(self) -> int: ...
-    @property
-    def unit_normal(self) -> FloatArray: ...
-    @property
-    def pre(self) -> FloatArray: ...
-    @property
-    def samples(self) -> FloatArray: ...
-    @property
-    def n_samples(self) -> int: ...
-    @property
-    def sample_of_vertex(self) -> IntArray: ...
-    @property
-    def weight(self) -> FloatArray: ...
-    @property
-    def lift_w(self) -> float: ...
-    @property
-    def tree(self) -> cKDTree: ...
-    @property
-    def pad(self) -> int: ...
-    @property
-    def ring_pad(self) -> IntArray: ...
-    @property
-    def has_overflow(self) -> BoolArray: ...
 
 # (tangent-ball radius in units of the cap, lifted samples inspected) per attempt
 _ATTEMPTS = ((1.0, 64), (1.0, 192), (0.5, 192))
