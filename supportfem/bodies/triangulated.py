@@ -34,12 +34,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._typing import FloatArray, IntArray
-from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
-from ..errors import InvalidInputError, MeshReadError
+from .._validation import check_array, check_int, check_positive, check_real, fail
+from ..errors import InvalidInputError
 from ..materials.tissue import SoftTissueContact
 from ..query._closest import ClosestPointIndex, FacetHit
 from ..query._smooth import barycentric_gradients, smooth_query, vertex_normals
-from ._meshfile import UNITS, read_surface, write_surface
+from ._bodyfile import read_body_file
+from ._meshfile import write_surface
 from ._meshinput import MAX_COORDINATE, checked_landmarks, checked_regions, checked_thickness, checked_triangles
 from ._meshinput import frozen as _frozen
 from ._primitives import _icosphere, cylinder_mesh
@@ -502,27 +503,10 @@ class TriangulatedBody:
         InvalidInputError
             Bad arguments, or a body size implausible for ``units``.
         """
-        check_choice(units, "units", UNITS)
-        if tissue_thickness is not None:
-            check_positive(tissue_thickness, "tissue_thickness")
-        if tissue is not None and not isinstance(tissue, SoftTissueContact):
-            raise fail("tissue", "a SoftTissueContact or None", type(tissue).__name__)
-        p = Path(path)
-        pts, tri, thickness = read_surface(
-            p, units=units, check=check, merge_tolerance=merge_tolerance, file_format=file_format,
-            thickness_field=thickness_field, tissue_thickness=tissue_thickness)
-        label = p.stem if name is None else str(name)
-        if not check:
-            return _file_body(p, pts, tri, thickness, tissue, label)
-        body = _file_body(p, pts, tri, thickness, tissue, label)
-        _check_file_surface(body, p, orient)
-        if not body.is_oriented():
-            body = body.oriented()
-        try:
-            return TriangulatedBody(pts, body.triangles, tissue_thickness=thickness, tissue=tissue, name=label,
-                                    check=True)
-        except InvalidInputError as exc:
-            raise MeshReadError(f"Could not use the surface file '{p}': {exc}") from exc
+        return read_body_file(
+            TriangulatedBody, path, units=units, check=check, orient=orient, merge_tolerance=merge_tolerance,
+            file_format=file_format, thickness_field=thickness_field, tissue_thickness=tissue_thickness,
+            tissue=tissue, name=name)
 
     def to_file(self, path: str | Path, *, file_format: str | None = None, binary: bool = False) -> None:
         """Write the surface (coordinates in metres) to ``path``; the format follows the extension.
@@ -589,35 +573,3 @@ class TriangulatedBody:
         label = f" {self.name!r}" if self.name else ""
         return f"TriangulatedBody{label}({self.n_vertices} vertices, {self.n_triangles} triangles)"
 
-
-def _file_body(
-    path: Path,
-    pts: FloatArray,
-    tri: IntArray,
-    thickness: FloatArray | None,
-    tissue: SoftTissueContact | None,
-    label: str,
-) -> TriangulatedBody:
-    try:
-        return TriangulatedBody(pts, tri, tissue_thickness=thickness, tissue=tissue, name=label, check=False)
-    except InvalidInputError as exc:
-        raise MeshReadError(f"Could not use the surface file '{path}': {exc}") from exc
-
-
-def _check_file_surface(body: TriangulatedBody, path: Path, orient: bool) -> None:
-    topo = body.topology
-    if np.any(topo.edge_count > 2) or np.any(topo.edge_count == 1):
-        raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
-    areas = body.face_areas
-    tiny = np.flatnonzero(areas <= 1e-12 * body.scale**2)
-    if len(tiny):
-        f = int(tiny[0])
-        raise MeshReadError(
-            f"Could not use the surface file '{path}': triangle {f} = {body.triangles[f].tolist()} is "
-            f"degenerate (area {areas[f]:.3g} m², {len(tiny)} such triangles)."
-        )
-    if not orient and not body.is_oriented():
-        why = topo.first_problem() or f"the normals point inward (signed volume {body.volume():.4g} m³)."
-        raise MeshReadError(
-            f"Could not use the surface file '{path}' with orient=False: {why} Pass orient=True to repair it."
-        )
