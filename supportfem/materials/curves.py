@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -26,8 +26,8 @@ from scipy.interpolate import PchipInterpolator
 from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_real, fail
 from ..errors import ExtrapolationWarning, InvalidInputError
-from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, validate_points
-from ._pieces import _Pieces, _power_sums
+from ._curve_points import MAX_FORCE_PER_WIDTH, MAX_STRAIN, MIN_STRAIN_STEP, Branch, Extrapolation, validate_points
+from ._pieces import _Pieces
 from .csv_import import read_columns
 from .tensile_record import BranchPoints, branch_points
 
@@ -67,8 +67,8 @@ class TensileCurve:
         strain: ArrayLike,
         force_per_width: ArrayLike,
         *,
-        branch: str = "loading",
-        extrapolation: str = "linear",
+        branch: Branch = "loading",
+        extrapolation: Extrapolation = "linear",
         name: str = "",
         residual_strain: float = 0.0,
         relaxation: float = 0.0,
@@ -78,8 +78,8 @@ class TensileCurve:
         eps = check_array(strain, "strain", ndim=1)
         force = check_array(force_per_width, "force_per_width", ndim=1)
         validate_points(eps, force, branch)
-        self.branch = check_choice(branch, "branch", ("loading", "unloading"))
-        self.extrapolation = check_choice(extrapolation, "extrapolation", ("linear", "raise"))
+        self.branch = cast(Branch, check_choice(branch, "branch", ("loading", "unloading")))
+        self.extrapolation = cast(Extrapolation, check_choice(extrapolation, "extrapolation", ("linear", "raise")))
         self.name = str(name)
         self.residual_strain = check_real(residual_strain, "residual_strain", low=-0.9)
         self.relaxation = check_real(relaxation, "relaxation", low=0.0, high=1.0, high_inclusive=False)
@@ -120,9 +120,9 @@ class TensileCurve:
         strain_unit: str = "fraction",
         cycle_index: ArrayLike | None = None,
         cycle: int | None = None,
-        branch: str = "unloading",
+        branch: Branch = "unloading",
         relaxation: float = 0.0,
-        extrapolation: str = "linear",
+        extrapolation: Extrapolation = "linear",
         name: str = "",
         zero_force_tolerance: float | None = None,
         reversal_tolerance: float = 0.01,
@@ -158,9 +158,9 @@ class TensileCurve:
         extension_unit: str = "mm",
         strain_unit: str = "%",
         cycle: int | None = None,
-        branch: str = "unloading",
+        branch: Branch = "unloading",
         relaxation: float = 0.0,
-        extrapolation: str = "linear",
+        extrapolation: Extrapolation = "linear",
         name: str | None = None,
         delimiter: str | None = None,
         decimal: str = ".",
@@ -335,67 +335,6 @@ class TensileCurve:
         )
 
     __hash__ = None  # type: ignore[assignment]
-
-
-class JoinedCurves:
-    """Several curves evaluated at once (for the laws' inner loops on small arrays).
-
-    :meth:`raw` gives the numbers of ``curves[k].evaluate(parts[k], check=False)``, joined in
-    order; plain interpolated curves share one pass of array operations for all parts.
-    """
-
-    def __init__(self, curves: tuple[TensileCurve, ...]) -> None:
-        self.curves = curves
-        self.joined = all(type(cv)._raw is TensileCurve._raw for cv in curves)  # no closed form
-        if not self.joined:
-            return
-        pieces = [cv._pieces() for cv in curves]
-        self.orders = tuple(max(k) for k in zip(*(p.orders for p in pieces), strict=True))
-        tables = []
-        for p in pieces:  # the same layout for every curve (zero-padded: + 0·s^k is exact)
-            t = np.zeros((sum(self.orders), p.table.shape[1]))
-            src = dst = 0
-            for k, kk in zip(p.orders, self.orders, strict=True):
-                t[dst:dst + k] = p.table[src:src + k]
-                src, dst = src + k, dst + kk
-            tables.append(t)
-        self.pieces = pieces
-        self.table = np.ascontiguousarray(np.concatenate(tables, axis=1))
-        self.starts = np.concatenate([p.x[:-1] for p in pieces])
-        self.offsets = np.cumsum([0] + [len(p.x) - 1 for p in pieces])[:-1].tolist()
-
-    def raw(self, parts: list[FloatArray]) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``(U, N, dN/dε)`` (no range check) of curve ``k`` at ``parts[k]`` (each (n_k,)), joined in order."""
-        if not self.joined:
-            out = [cv.evaluate(e, check=False) for e, cv in zip(parts, self.curves, strict=True)]
-            return (np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out]),
-                    np.concatenate([o[2] for o in out]))
-        insides = [np.minimum(np.maximum(e, 0.0), cv._eps_end) for e, cv in zip(parts, self.curves, strict=True)]
-        idx = []
-        for inside, p, off in zip(insides, self.pieces, self.offsets, strict=True):
-            i = p.interval(inside)
-            if off:
-                i += off
-            idx.append(i)
-        i = np.concatenate(idx)
-        u, n, dn = _power_sums(self.table, self.orders, i, np.concatenate(insides) - self.starts[i])
-        pos = 0
-        for e, cv in zip(parts, self.curves, strict=True):
-            sl = slice(pos, pos + len(e))
-            pos += len(e)
-            if e.size == 0:
-                continue
-            if np.fmax.reduce(e, axis=None) > cv._eps_end:  # linear beyond the data, on those rows only
-                rows = np.flatnonzero(e > cv._eps_end) + sl.start
-                d = e[rows - sl.start] - cv._eps_end
-                u[rows] = cv._u_end + cv._n_end * d + 0.5 * cv._slope_end * d * d
-                n[rows] = cv._n_end + cv._slope_end * d
-                dn[rows] = cv._slope_end
-            if np.fmin.reduce(e, axis=None) <= 0.0:
-                rows = np.flatnonzero(e <= 0.0) + sl.start
-                u[rows] = 0.0
-                n[rows] = 0.0
-        return u, n, dn
 
 
 def log_poisson_ratio(axial_strain: ArrayLike, transverse_strain: ArrayLike) -> float:
