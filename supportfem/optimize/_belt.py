@@ -287,7 +287,7 @@ class BeltObjective:
         if self.pressure_limit is not None:
             check_positive(self.pressure_limit, "pressure_limit")
         if self.sequence is not None:
-            from .. import PostureSequence
+            from ..bodies.sequences import PostureSequence
 
             if not isinstance(self.sequence, PostureSequence):
                 raise fail("sequence", "None or a PostureSequence", type(self.sequence).__name__)

@@ -14,22 +14,46 @@ without a score; a run that fails (``"failed"``) is a failed evaluation.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import check_array
+from ..metrics.comfort import ComfortParameters
 from ._search import Infeasible
 
-if TYPE_CHECKING:
-    from ._belt import BeltObjective
+
+class MotionObjective(Protocol):
+    """What the motion score reads of a :class:`~supportfem.optimize.BeltObjective`."""
+
+    @property
+    def space(self) -> Any: ...
+    @property
+    def subjects(self) -> Sequence[tuple[float, float, float]]: ...
+    @property
+    def sequence(self) -> Any: ...
+    @property
+    def aggregate(self) -> str: ...
+    @property
+    def element_size(self) -> float: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def friction(self) -> float | None: ...
+    @property
+    def params(self) -> ComfortParameters: ...
+    @property
+    def motion_solve(self) -> Callable[..., Any] | None: ...
+    @property
+    def p_lim(self) -> float: ...
 
 
-def motion_runs(obj: BeltObjective, x: ArrayLike) -> list[Any]:
+def motion_runs(obj: MotionObjective, x: ArrayLike) -> list[Any]:
     """One ``MotionResult`` per body of the design ``x`` (d,) through ``obj.sequence``."""
-    import supportfem
-    from supportfem.motion import design_motion
+    from ..bodies.torso import PregnantTorso
+    from ..motion import design_motion
 
     xx = check_array(x, "x", shape=(obj.space.dim,))
     solve = design_motion if obj.motion_solve is None else obj.motion_solve
@@ -38,12 +62,12 @@ def motion_runs(obj: BeltObjective, x: ArrayLike) -> list[Any]:
         kw["friction"] = obj.friction
     out = []
     for k, (w, h, m) in enumerate(obj.subjects):
-        torso = supportfem.PregnantTorso(w, h, m, resolution=obj.resolution, name=f"subject{k}")
+        torso = PregnantTorso(w, h, m, resolution=obj.resolution, name=f"subject{k}")
         out.append(solve(obj.space.design(xx, torso), torso, obj.sequence, **kw))
     return out
 
 
-def motion_score(obj: BeltObjective, x: ArrayLike) -> tuple[float, dict[str, Any]]:
+def motion_score(obj: MotionObjective, x: ArrayLike) -> tuple[float, dict[str, Any]]:
     """``(C, info)`` of the design ``x`` (d,): the aggregated sequence comfort and, per body, its
     status, sequence comfort, frames solved, support volatility, mean support [N] and peak [kPa]
     over the frames; ``max_peak_kPa`` over everything. Raises :class:`Infeasible` or
