@@ -23,7 +23,7 @@ import numpy as np
 def main() -> None:
     import supportfem as sf
     from supportfem.bodies.sequences import PostureSequence, day_sequence
-    from supportfem._cli_options import _DEFAULT, QUICK
+    from supportfem.cli.options import _DEFAULT, QUICK
     from supportfem.motion import design_motion
     from supportfem.solver.motion import MotionOptions
     from supportfem.study import default_designs

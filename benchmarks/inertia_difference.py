@@ -30,7 +30,7 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
     quasi-static run; a damped run is named ``"<scheme>-b<β>"``)."""
     import supportfem as sf
     from supportfem.bodies.sequences import PostureSequence
-    from supportfem._cli_options import _DEFAULT, QUICK
+    from supportfem.cli.options import _DEFAULT, QUICK
     from supportfem.motion import design_motion
     from supportfem.study import default_designs
 

@@ -7,7 +7,7 @@ late (or only for the type checker) counts like any other. ``from pkg import nam
 imports on the way are not edges (every module would otherwise depend on ``supportfem/__init__``).
 
 :data:`LAYERS` is the architecture of ``docs/architecture.md``: each layer is a set of
-*components* (a package or a top-level module; ``"cli|_cli_motion"`` is one component of several
+*components* (a package or a top-level module; ``"motion|_motion_io"`` is one component of several
 top-level modules); a module may import its own component and any component of a lower layer,
 never one of its own layer or above. A new module that belongs to no
 component fails the test until it is placed.
@@ -37,7 +37,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("motion", ("motion|_motion_io",)),
     ("display", ("plot",)),
     ("applications", ("optimize", "report")),
-    ("command line", ("cli|_cli_motion|_cli_options",)),
+    ("command line", ("cli",)),
     ("facade", ("__init__", "geometry")),  # the top-level names; the deprecated 0.1 package
 ]
 

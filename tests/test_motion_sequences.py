@@ -54,7 +54,7 @@ def test_motion_command_refuses_bad_options(argv: list[str], message: str, capsy
 
 def test_motion_command_writes_table_series_and_figure(tmp_path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
     """The command end to end with a small stand-in for the torso run (a belt on a turning cylinder)."""
-    import supportfem._cli_options as cli_options
+    import supportfem.cli.options as cli_options
     import supportfem.motion as motion
 
     body = sf.TriangulatedBody.cylinder(0.12, 0.3, 36, 12, bottom=-0.15)

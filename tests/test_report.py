@@ -155,8 +155,8 @@ def test_report_of_a_motion_directory_as_the_motion_command_writes_it(tmp_path: 
 
 def test_report_of_an_optimizer_directory_as_the_optimize_command_writes_it(tmp_path: Path) -> None:
     pytest.importorskip("sklearn")
+    from supportfem.cli.optimize import write_csv
     from supportfem.optimize import Evaluation
-    from supportfem.optimize._cli import write_csv
 
     history = [Evaluation(x=np.array([0.1 * k, 0.2]), value=float("nan") if k == 1 else 0.3 + 0.1 * k,
                           status="infeasible" if k == 1 else "ok", seconds=1.0, round=k // 2, index=k % 2,

@@ -58,15 +58,15 @@ def _settings(args: argparse.Namespace) -> dict[str, float]:
 
 
 def _check_fabric(args: argparse.Namespace) -> None:
-    from .materials.library import FABRICS
+    from ..materials.library import FABRICS
 
     if args.fabric not in FABRICS:
         raise _BadInput(f"--fabric must be one of {', '.join(FABRICS)}. Got {args.fabric!r}.")
 
 
 def _torso_and_designs(args: argparse.Namespace, res: float) -> tuple[Any, dict[str, Any]]:
-    from .bodies.torso import PregnantTorso
-    from .study.compare import default_designs
+    from ..bodies.torso import PregnantTorso
+    from ..study.compare import default_designs
 
     _check_fabric(args)
     torso = PregnantTorso(args.week, args.height, args.mass, resolution=res)

@@ -14,7 +14,7 @@ __all__ = ["register"]
 
 
 def _report(args: argparse.Namespace) -> int:
-    from . import write_report
+    from ..report import write_report
 
     t0 = time.perf_counter()
     path = write_report(args.dir, args.out, fabric=args.fabric, n_trajectories=args.trajectories)
@@ -25,7 +25,7 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _explore(args: argparse.Namespace) -> int:
-    from .explore import serve
+    from ..report.explore import serve
 
     if not 0 < args.port < 65536:
         from ..errors import InvalidInputError

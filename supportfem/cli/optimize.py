@@ -65,7 +65,7 @@ def _budget(text: str) -> tuple[int, int]:
 
 def run(args: argparse.Namespace) -> int:
     """Run the subcommand; returns the exit code."""
-    from . import BeltDesignSpace, BeltObjective, maximize
+    from ..optimize import BeltDesignSpace, BeltObjective, maximize
 
     n0, nr = _budget(args.budget)
     postures = tuple(p.strip() for p in args.postures.split(",") if p.strip())

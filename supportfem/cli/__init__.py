@@ -1,4 +1,9 @@
-"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``wear``, ``report``, ``explore``, ``--version``.
+"""The ``supportfem`` command: ``supportfem compare`` (the main job), ``wear``, ``motion``, ``optimize``,
+``report``, ``explore``, ``--version``.
+
+The subcommands other than ``compare`` and ``wear`` live beside this module: :mod:`.options` (the options
+the subcommands share), :mod:`.motion`, :mod:`.optimize` (the ``opt`` add-on, imported only when called)
+and :mod:`.display` (``report`` and ``explore``, the ``report`` extra).
 
 Exit codes: 0 success, 2 bad input (with a message naming the option), 1 failed solves or an
 unexpected error. Progress goes to stderr, tables to stdout.
@@ -14,7 +19,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ._cli_options import (
+from ..errors import InvalidInputError, MissingDependencyError
+from ..study.executors import close_executor
+from .options import (
     _POSTURES,
     _SCHEMES,
     QUICK,
@@ -24,13 +31,11 @@ from ._cli_options import (
     _settings,
     _torso_and_designs,
 )
-from .errors import InvalidInputError, MissingDependencyError
-from .study.executors import close_executor
 
 __all__ = ["QUICK", "main"]
 
 def _parser() -> argparse.ArgumentParser:
-    from ._version import __version__
+    from .._version import __version__
 
     top = argparse.ArgumentParser(
         prog="supportfem",
@@ -76,10 +81,10 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true",
                    help="no progress bar of the load steps on stderr (default: shown when stderr is a terminal)")
     _body_options(w)
-    from ._cli_motion import add_parser as _add_motion
+    from .motion import add_parser as _add_motion
 
     _add_motion(sub)
-    from .report._cli import register as _register_display
+    from .display import register as _register_display
 
     _register_display(sub)
     _register_optimize(sub)
@@ -91,7 +96,7 @@ def _register_optimize(sub: Any) -> None:
     import importlib.util
 
     if importlib.util.find_spec("sklearn") is not None:
-        from .optimize._cli import add_parser
+        from .optimize import add_parser
 
         add_parser(sub)
 
@@ -119,10 +124,10 @@ def _posture_table(table: Any) -> str:
 
 
 def _plots(table_dir: Path, records: list[dict[str, Any]], torso: Any, args: argparse.Namespace) -> int:
-    from .materials.library import FABRICS
-    from .plot import save_pressure_maps
-    from .solver.result import WearingResult
-    from .trajectories import tension_trajectories
+    from ..materials.library import FABRICS
+    from ..plot import save_pressure_maps
+    from ..solver.result import WearingResult
+    from ..trajectories import tension_trajectories
 
     states = [(r, f) for r in records for f in r.get("files", []) if f.endswith(".npz") and Path(f).exists()]
     if not states:
@@ -153,13 +158,13 @@ def _executor(args: argparse.Namespace) -> tuple[Any, Any]:
         if args.jobs is not None:
             raise _BadInput(f"--jobs and --scheduler exclude each other (the cluster has its workers). "
                             f"Got --jobs {args.jobs}.")
-        from .study.compare import dask_executor
+        from ..study.compare import dask_executor
 
         return dask_executor(args.scheduler)
     if args.jobs == 1:
         return "serial", None
     if args.jobs is not None:
-        from .study.compare import process_pool
+        from ..study.compare import process_pool
 
         pool = process_pool(args.jobs)
         return pool, pool.shutdown
@@ -167,9 +172,9 @@ def _executor(args: argparse.Namespace) -> tuple[Any, Any]:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from .io.tables import read_records, write_vtu
-    from .journal import atomic_write
-    from .study.compare import compare_population, compare_schemes
+    from ..io.tables import read_records, write_vtu
+    from ..journal import atomic_write
+    from ..study.compare import compare_population, compare_schemes
 
     s = _settings(args)
     postures = [p.strip() for p in args.postures.split(",") if p.strip()]
@@ -249,8 +254,8 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _wear(args: argparse.Namespace) -> int:
-    from .metrics import frame_metrics, support_target_mask
-    from .solver.wearing import solve_wearing
+    from ..metrics import frame_metrics, support_target_mask
+    from ..solver.wearing import solve_wearing
 
     s = _settings(args)
     if args.scheme not in _SCHEMES:
@@ -282,7 +287,7 @@ def _wear(args: argparse.Namespace) -> int:
         if args.save.endswith(".npz"):
             result.save(args.save)
         else:
-            from .io.tables import write_vtu
+            from ..io.tables import write_vtu
 
             write_vtu(result.to_meshio(), args.save)
         print(f"wrote {args.save}")
@@ -302,13 +307,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
     try:
         if args.command == "motion":
-            from ._cli_motion import run as _motion
+            from .motion import run as _motion
 
             return _motion(args)
         if getattr(args, "run", None) is not None:
             return int(args.run(args))
         if args.command == "optimize":
-            from .optimize._cli import BadOption, run
+            from .optimize import BadOption, run
 
             try:
                 return run(args)
@@ -325,6 +330,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"supportfem {args.command}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
 
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())

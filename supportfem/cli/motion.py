@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .journal import atomic_write
+from ..journal import atomic_write
 
 __all__ = ["SEQUENCES", "add_parser", "run"]
 
@@ -23,7 +23,7 @@ SEQUENCES = ("walking", "turning", "sit_to_stand", "day")
 
 def add_parser(sub: Any) -> None:
     """Register the ``motion`` subcommand on the subparsers ``sub`` of the main parser."""
-    from ._cli_options import _body_options
+    from .options import _body_options
 
     m = sub.add_parser(
         "motion", help="wear reference schemes through a posture sequence (walking, turning, sit_to_stand, day)",
@@ -49,7 +49,7 @@ def add_parser(sub: Any) -> None:
 
 
 def _sequence(name: str, duration: float, dt: float) -> Any:
-    from .bodies.sequences import PostureSequence, day_sequence
+    from ..bodies.sequences import PostureSequence, day_sequence
 
     if name == "day":
         return day_sequence(duration, dt=dt)
@@ -101,8 +101,8 @@ def _figure(results: dict[str, Any], path: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``supportfem motion``; returns the exit code."""
-    from ._cli_options import _SCHEMES, _BadInput, _settings, _torso_and_designs
-    from .motion import design_motion
+    from ..motion import design_motion
+    from .options import _SCHEMES, _BadInput, _settings, _torso_and_designs
 
     s = _settings(args)
     names = [n.strip() for raw in (args.scheme or ["uniform"]) for n in raw.split(",") if n.strip()]
@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
         if args.friction is not None:
             kw["friction"] = args.friction
         if args.inertia is not None:
-            from .solver.inertia import Inertia
+            from ..solver.inertia import Inertia
 
             kw["inertia"] = Inertia(scheme=args.inertia)
         res = design_motion(designs[name], torso, seq, **kw)
