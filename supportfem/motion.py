@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._typing import FloatArray
 from ._validation import check_array, check_positive, check_real, fail
 from .bodies.triangulated import TriangulatedBody
 from .design.mesh import Band, PatternMesh
@@ -39,7 +40,6 @@ from .study.settings import describe, digest
 
 __all__ = ["METRIC_COLUMNS", "MotionResult", "design_motion", "solve_motion"]
 
-FloatArray = NDArray[np.float64]
 
 #: the per-frame table's columns, in order (units in the names; ``status`` is text)
 METRIC_COLUMNS = (

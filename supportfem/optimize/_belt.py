@@ -38,8 +38,9 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from .._validation import check_array, check_choice, check_int, check_positive, check_real, fail
 from ..design import BeltDesign, BeltPattern, ManufacturingLimits, Placement, gradient_scheme, uniform_scheme
 from ..metrics.comfort import DEFAULT, ComfortParameters
@@ -48,7 +49,6 @@ from ._search import Infeasible
 
 __all__ = ["BeltDesignSpace", "BeltObjective"]
 
-FloatArray = NDArray[np.float64]
 Range = tuple[float, float] | None
 _SCALARS = ("prestretch", "front_width", "side_width", "back_width", "dip_angle_deg", "clearance")
 

@@ -11,13 +11,12 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..errors import SupportFemError
 
 __all__ = ["Evaluation", "Infeasible"]
 
-FloatArray = NDArray[np.float64]
 Status = Literal["ok", "failed", "infeasible"]
 
 

@@ -26,13 +26,11 @@ The search works in the *unit box* ``z = (x − lower) / (upper − lower)``; th
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.optimize import linprog
 from scipy.stats import qmc
 
+from .._typing import FloatArray
 from .._validation import fail
-
-FloatArray = NDArray[np.float64]
 
 _CHAINS = 64
 

@@ -49,8 +49,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from .._validation import check_array, check_int, check_real, fail
 from ..journal import Journal
 from ._evaluations import Evaluation, Infeasible, _apply_constraints, _Call, _evaluation
@@ -59,7 +60,6 @@ from ._surrogate import propose
 
 __all__ = ["Evaluation", "Infeasible", "OptimizeResult", "maximize"]
 
-FloatArray = NDArray[np.float64]
 
 
 @dataclass(frozen=True)

@@ -26,13 +26,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.optimize import LinearConstraint, minimize
 
+from .._typing import FloatArray
 from ._evaluations import Evaluation
 from ._polytope import Polytope
-
-FloatArray = NDArray[np.float64]
 
 
 def fit_gp(z: FloatArray, y: FloatArray, rng: np.random.Generator, *, kernel: Any = None) -> Any:

@@ -9,14 +9,12 @@ coordinates give the point carried by the surface — exactly the rigidly moved 
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray, IntArray
 from ..bodies.triangulated import TriangulatedBody
 
 __all__ = ["inverse_saturation", "material_coordinates", "material_points"]
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 def _face_frames(body: TriangulatedBody, face: IntArray) -> tuple[FloatArray, FloatArray]:

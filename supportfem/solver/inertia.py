@@ -48,13 +48,12 @@ from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .._validation import check_choice, check_real, fail
 
 __all__ = ["Inertia", "InertialStep", "kinetic_energy"]
 
-FloatArray = NDArray[np.float64]
 
 Scheme = Literal["newmark", "backward_euler"]
 

@@ -15,6 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..errors import NonFiniteError
 from .anderson import AndersonAcceleration
 from .contact import ContactEvaluation, NodalContact
@@ -26,7 +27,6 @@ from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 
 __all__ = ["WearingProblem", "coulomb_fixed_point", "newton_or_proximal"]
 
-FloatArray = NDArray[np.float64]
 
 
 class WearingProblem:
