@@ -53,7 +53,7 @@ def _call_meshio(path: Path, action: str, fn: Callable[[], T]) -> T:
     with _quiet() as sink:
         try:
             return fn()
-        except SystemExit as exc:  # meshio calls sys.exit(1) on malformed files
+        except SystemExit as exc:  # meshio exits the interpreter on some malformed files
             cause: BaseException = exc
         except (KeyboardInterrupt, GeneratorExit):
             raise
