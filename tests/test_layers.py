@@ -26,6 +26,7 @@ PACKAGE_DIR = Path(supportfem.__file__).parent
 #: Lowest layer first. Components of one layer are independent of each other.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("errors", "_version", "_typing")),
+    ("smooth step", ("_smoothstep",)),  # the one clamped smooth step (value, S', S'') of laws, bodies, patterns
     ("validation", ("_validation",)),
     ("journal", ("journal",)),  # JSON-lines journals and atomic files: results, studies, motion
     ("materials and queries", ("materials", "query")),  # fabric laws, contact laws; closest points

@@ -16,10 +16,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._smoothstep import smoothstep
 from .._typing import FloatArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from .posture import PostureState, gait_state, posture_state, resolve_posture
-from .skeleton import Skeleton, posed_vertices, smoothstep
+from .skeleton import Skeleton, posed_vertices
 
 if TYPE_CHECKING:
     from .triangulated import TriangulatedBody

@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._smoothstep import smoothstep
 from .._typing import FloatArray
 from .._validation import check_array, check_positive, check_real, fail
 from .posture import PostureState
@@ -51,17 +52,10 @@ from .posture import PostureState
 if TYPE_CHECKING:
     from .triangulated import TriangulatedBody
 
-__all__ = ["Skeleton", "posed_vertices", "smoothstep"]
+__all__ = ["Skeleton", "posed_vertices"]
 
 
 # ---------------------------------------------------------------------- skinning
-
-
-def smoothstep(t: FloatArray) -> FloatArray:
-    """Quintic ``S(t) = t³(6t² − 15t + 10)`` clamped to [0, 1] (C²: S′ = S″ = 0 at both ends)."""
-    s = np.clip(t, 0.0, 1.0)
-    out: FloatArray = s * s * s * (s * (6.0 * s - 15.0) + 10.0)
-    return out
 
 
 def _rotate(points: FloatArray, pivot: ArrayLike, omega: ArrayLike, weights: FloatArray | None = None) -> FloatArray:

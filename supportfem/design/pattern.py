@@ -35,6 +35,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._smoothstep import smoothstep
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
 from .mesh import PatternMesh, ceil_count, check_mesh_size, mapped_loop_mesh, merge_seam
@@ -67,12 +68,6 @@ def pattern_length_for(girth: float, prestretch: float) -> float:
     g = check_positive(girth, "girth")
     e = check_real(prestretch, "prestretch", low=0.0, high=1.0)
     return g / (1.0 + e)
-
-
-def _smoothstep(t: FloatArray) -> FloatArray:
-    """C¹ cubic step ``3t² − 2t³`` clamped to [0, 1] (max slope 1.5, antisymmetric about t = 1/2)."""
-    t = np.clip(t, 0.0, 1.0)
-    return np.asarray(t * t * (3.0 - 2.0 * t), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -249,8 +244,8 @@ class BeltPattern:
             s1 = (d >= df).astype(float)
             s2 = (d >= ds).astype(float)
         else:
-            s1 = _smoothstep((d - (df - 0.5 * T)) / T)
-            s2 = _smoothstep((d - (ds - 0.5 * T)) / T)
+            s1 = smoothstep((d - (df - 0.5 * T)) / T, degree=3)
+            s2 = smoothstep((d - (ds - 0.5 * T)) / T, degree=3)
         width: FloatArray = (
             self.front_width + (self.side_width - self.front_width) * s1 + (self.back_width - self.side_width) * s2
         )

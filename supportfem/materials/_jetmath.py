@@ -11,7 +11,7 @@ import numpy as np
 from .._typing import FloatArray
 from ._jet import Jet
 
-__all__ = ["arcsin", "atan2", "constant_like", "cos", "sin", "smooth_step", "variables"]
+__all__ = ["arcsin", "atan2", "constant_like", "cos", "sin", "variables"]
 
 
 def variables(values: list[FloatArray]) -> list[Jet]:
@@ -64,16 +64,3 @@ def atan2(y: Jet, x: Jet) -> Jet:
     h = (tx[:, None, None] * x.h + ty[:, None, None] * y.h + txx[:, None, None] * dxdx
          + tyy[:, None, None] * dydy + txy[:, None, None] * (dxdy + dxdy.transpose(0, 2, 1)))
     return Jet(np.arctan2(y.val, x.val), d, h)
-
-
-def smooth_step(t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Quintic ``S(t) = 10t³ − 15t⁴ + 6t⁵`` on [0, 1] (0 below, 1 above), with S′ and S″.
-
-    ``S′`` and ``S″`` vanish at both ends, so the clamped function is C².
-    """
-    tc = np.clip(t, 0.0, 1.0)
-    s = tc**3 * (10.0 - 15.0 * tc + 6.0 * tc * tc)
-    s1 = 30.0 * tc**2 * (1.0 - tc) ** 2
-    s2 = 60.0 * tc * (1.0 - tc) * (1.0 - 2.0 * tc)
-    inside = (t > 0.0) & (t < 1.0)
-    return s, np.where(inside, s1, 0.0), np.where(inside, s2, 0.0)

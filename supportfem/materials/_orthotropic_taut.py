@@ -12,9 +12,10 @@ import math
 
 import numpy as np
 
+from .._smoothstep import smoothstep
 from .._typing import FloatArray
 from ._jet import Jet
-from ._jetmath import arcsin, atan2, smooth_step
+from ._jetmath import arcsin, atan2
 from ._joined import JoinedCurves
 from .curves import TensileCurve
 
@@ -140,8 +141,8 @@ class OrthotropicTaut:
         t = th.val
         rise = (t >= 0.0) & (t <= HALF_PI)
         fall = t < -HALF_PI
-        a, a1, a2 = smooth_step(t / HALF_PI)
-        b, b1, b2 = smooth_step((t + math.pi) / HALF_PI)
+        a, a1, a2 = smoothstep(t / HALF_PI, derivatives=True)
+        b, b1, b2 = smoothstep((t + math.pi) / HALF_PI, derivatives=True)
         w = np.where(rise, a, np.where(fall, 1.0 - b, np.where(t > HALF_PI, 1.0, 0.0)))
         w1 = np.where(rise, a1, np.where(fall, -b1, 0.0)) / HALF_PI
         w2 = np.where(rise, a2, np.where(fall, -b2, 0.0)) / HALF_PI**2
@@ -275,12 +276,9 @@ class OrthotropicTaut:
         anyfall = bool(fall.any())
         # one smooth step for the rising (0 ≤ θ ≤ π/2) and the falling (θ < −π/2) branch: elsewhere
         # its argument lies outside (0, 1), where the clamped step is 0 or 1 with zero derivatives
-        tc = np.minimum(np.maximum((np.where(fall, t + math.pi, t) if anyfall else t) / HALF_PI, 0.0), 1.0)
-        tc2 = tc * tc
-        sv = tc2 * tc * (10.0 - 15.0 * tc + 6.0 * tc2)
-        one_t = 1.0 - tc
-        w1 = (tc2 * (one_t * one_t)) * (30.0 / HALF_PI)
-        w2 = (tc * one_t * (1.0 - 2.0 * tc)) * (60.0 / HALF_PI**2)
+        sv, w1, w2 = smoothstep((np.where(fall, t + math.pi, t) if anyfall else t) / HALF_PI, derivatives=True)
+        w1 = w1 / HALF_PI
+        w2 = w2 / HALF_PI**2
         if anyfall:  # falling branch: ω = 1 − S
             w = np.where(fall, 1.0 - sv, sv)
             w1 = np.where(fall, -w1, w1)

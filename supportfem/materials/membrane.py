@@ -23,6 +23,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from .._smoothstep import smoothstep
 from .._typing import FloatArray, IntArray
 from .._validation import check_real, fail
 from ._jet import Jet, cauchy_green_jets
@@ -85,13 +86,14 @@ def _artanh(s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     return np.arctanh(s), 1.0 / one, 2.0 * s / one**2
 
 
-def _smoothstep(t: FloatArray, width: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Quintic smoothstep ``β(t) = 6t⁵ − 15t⁴ + 10t³`` and its derivatives w.r.t. ``s = width (t − 1)``."""
-    t = np.clip(t, 0.0, 1.0)
-    b = t**3 * (10.0 - 15.0 * t + 6.0 * t * t)
-    b1 = 30.0 * t * t * (1.0 - t) ** 2 / width
-    b2 = 60.0 * t * (1.0 - t) * (1.0 - 2.0 * t) / width**2
-    return b, b1, b2
+def _wrinkle_blend(rho: FloatArray, width: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Quintic smooth step ``β = S(1 + ρ/δ)`` (``δ = width``) and its derivatives w.r.t. ``ρ``.
+
+    ``β`` rises from 0 at ``ρ = −δ`` to 1 at ``ρ = 0``; C², so the blended energy keeps a
+    continuous Hessian.
+    """
+    b, b1, b2 = smoothstep(1.0 + rho / width, derivatives=True)
+    return b, b1 / width, b2 / width**2
 
 
 def _sigma_y(c: FloatArray) -> tuple[Jet, Jet]:
@@ -329,7 +331,7 @@ class IsotropicCurveLaw:
                         g = yw.map(_artanh_sq)
                         qq = sw * sw * (0.5 / (1.0 - nu)) + g * (0.5 / (1.0 + nu))
                         wt = qq.map(lambda v: self._utilde(v, seen))
-                        beta = rho.take(near).map(lambda v: _smoothstep(1.0 + v / dlt, dlt))
+                        beta = rho.take(near).map(lambda v: _wrinkle_blend(v, dlt))
                         wn = ww.take(near)
                         blended = wn + beta * (wt - wn)
                         for arr, val in ((ww.val, blended.val), (ww.d, blended.d), (ww.h, blended.h)):
