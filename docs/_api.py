@@ -41,6 +41,10 @@ OPTIONAL = {"supportfem.optimize", "supportfem.report"}
 #: deprecated modules: their page is the module docstring only, and no name is documented there.
 DEPRECATED = {"supportfem.geometry"}
 
+#: modules whose classes are documented with the members of their bases (``TriangulatedBody`` keeps its
+#: mesh geometry and its queries in base classes of their own private modules).
+INHERITED_MEMBERS = {"supportfem.bodies"}
+
 
 def importable(name: str) -> ModuleType | None:
     """The module if it exists and imports, else ``None``."""
@@ -108,8 +112,9 @@ def write_pages(out_dir: Path) -> list[Path]:
         if name in DEPRECATED:
             body = f"{_title(f'{name} — {description}')}\n.. automodule:: {name}\n   :no-members:\n"
         elif name in modules:
+            inherited = "   :inherited-members:\n" if name in INHERITED_MEMBERS else ""
             body = (f"{_title(f'{name} — {description}')}\n"
-                    f".. automodule:: {name}\n   :members:\n   :show-inheritance:\n")
+                    f".. automodule:: {name}\n   :members:\n   :show-inheritance:\n{inherited}")
         elif name in OPTIONAL:
             body = (f"{_title(f'{name} — {description}')}\n"
                     f"*Slot:* ``{name}`` is not part of this build (it is merged in this release); "

@@ -489,6 +489,20 @@ def test_tissue_thickness_and_landmarks_follow_a_posture() -> None:
         TriangulatedBody(base.vertices, base.triangles, tissue_thickness=-thick)
 
 
+
+def test_translated_is_deprecated_and_equals_with_vertices() -> None:
+    base = TriangulatedBody.ellipsoid(0.16, 0.12, 0.3, 4)
+    tip = base.vertices[np.argmax(base.vertices[:, 1])]
+    body = TriangulatedBody(base.vertices, base.triangles, landmarks={"navel": tip})
+    shift = np.array([0.01, -0.02, 0.3])
+    with pytest.deprecated_call(match="with_vertices"):
+        moved = body.translated(shift)
+    same = body.with_vertices(body.vertices + shift)
+    np.testing.assert_array_equal(moved.vertices, same.vertices)
+    # the landmark is carried exactly by the translation, to round-off by with_vertices
+    np.testing.assert_allclose(moved.landmarks["navel"], tip + shift, rtol=0.0, atol=1e-15)
+    np.testing.assert_allclose(same.landmarks["navel"], tip + shift, rtol=0.0, atol=1e-12)
+
 # ---------------------------------------------------------------------- sections
 
 

@@ -49,7 +49,9 @@ def test_which_bodies_are_soft(tmp_path: Path) -> None:
     assert thick.tissue == sf.SoftTissueContact()
     firm = sf.SoftTissueContact(modulus=30e3)
     custom = _cylinder_mesh(tissue_thickness=np.full(bare.n_vertices, 0.01), tissue=firm)
-    assert custom.tissue is firm and custom.translated((0.0, 0.0, 0.1)).tissue is firm
+    with pytest.deprecated_call():  # translated is deprecated (with_vertices does it); it still keeps the layer
+        moved = custom.translated((0.0, 0.0, 0.1))
+    assert custom.tissue is firm and moved.tissue is firm
     with pytest.raises(InvalidInputError, match=r"'tissue'.*tissue_thickness"):
         _cylinder_mesh(tissue=firm)
     with pytest.raises(InvalidInputError, match="'tissue'"):

@@ -28,10 +28,7 @@ class _FileSurface(Protocol):
     topology: Topology
     triangles: IntArray
 
-    @property
-    def face_areas(self) -> FloatArray: ...
-    @property
-    def scale(self) -> float: ...
+    def degenerate_triangles(self) -> str: ...
     def volume(self) -> float: ...
     def is_oriented(self) -> bool: ...
     def oriented(self) -> _FileSurface: ...
@@ -99,14 +96,9 @@ def _check_file_surface(body: _FileSurface, path: Path, orient: bool) -> None:
     topo = body.topology
     if np.any(topo.edge_count > 2) or np.any(topo.edge_count == 1):
         raise MeshReadError(f"Could not use the surface file '{path}': {topo.first_problem()}")
-    areas = body.face_areas
-    tiny = np.flatnonzero(areas <= 1e-12 * body.scale**2)
-    if len(tiny):
-        f = int(tiny[0])
-        raise MeshReadError(
-            f"Could not use the surface file '{path}': triangle {f} = {body.triangles[f].tolist()} is "
-            f"degenerate (area {areas[f]:.3g} m², {len(tiny)} such triangles)."
-        )
+    degenerate = body.degenerate_triangles()
+    if degenerate:
+        raise MeshReadError(f"Could not use the surface file '{path}': a degenerate triangle: {degenerate}.")
     if not orient and not body.is_oriented():
         why = topo.first_problem() or f"the normals point inward (signed volume {body.volume():.4g} m³)."
         raise MeshReadError(

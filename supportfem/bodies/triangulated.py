@@ -26,33 +26,30 @@ Coordinates are in metres. Test bodies: :meth:`TriangulatedBody.cylinder`,
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
 from ..materials.tissue import SoftTissueContact
-from ..query._closest import ClosestPointIndex, FacetHit
-from ..query._smooth import barycentric_gradients, smooth_query, vertex_normals
 from ._bodyfile import read_body_file
 from ._meshfile import write_surface
 from ._meshinput import MAX_COORDINATE, checked_landmarks, checked_regions, checked_thickness, checked_triangles
 from ._meshinput import frozen as _frozen
 from ._primitives import _icosphere, cylinder_mesh
-from ._sections import polygon_area, resample_from_back, section_loops
-from ._selfintersect import count_self_intersections
+from ._surface_queries import SurfaceQueries
 from ._topology import Topology, _orient, merge_vertices
-from .analytic import SurfaceQuery
 
 __all__ = ["MAX_COORDINATE", "Topology", "TriangulatedBody", "merge_vertices"]
 
 
-class TriangulatedBody:
+class TriangulatedBody(SurfaceQueries):
     """A closed, outward-oriented triangle mesh used as a rigid body surface.
 
     Parameters
@@ -140,20 +137,11 @@ class TriangulatedBody:
         return SoftTissueContact() if self._tissue is None else self._tissue
 
     # ------------------------------------------------------------------ validation
-    @property
-    def scale(self) -> float:
-        """Diagonal of the bounding box [m]."""
-        return float(np.linalg.norm(np.ptp(self.vertices, axis=0)))
-
     def _check(self) -> None:
-        areas = self.face_areas
-        tiny = np.flatnonzero(areas <= 1e-12 * self.scale**2)
-        if len(tiny):
-            f = int(tiny[0])
+        degenerate = self.degenerate_triangles()
+        if degenerate:
             raise InvalidInputError(
-                f"The 'triangles' parameter must contain no degenerate triangle. Got triangle {f} = "
-                f"{self.triangles[f].tolist()} with area {areas[f]:.3g} m² instead."
-            )
+                f"The 'triangles' parameter must contain no degenerate triangle. Got {degenerate} instead.")
         problem = self.topology.first_problem()
         if problem:
             raise InvalidInputError(f"The 'triangles' parameter must describe a closed surface. {problem}")
@@ -163,14 +151,6 @@ class TriangulatedBody:
                 "The 'triangles' parameter must be oriented with outward normals (positive signed volume). "
                 f"Got a signed volume of {vol:.6g} m³ instead; build with check=False and call .oriented()."
             )
-
-    def is_watertight(self) -> bool:
-        """Every edge belongs to exactly two triangles."""
-        return self.topology.closed
-
-    def is_oriented(self) -> bool:
-        """Consistent orientation (each edge traversed once each way) with outward normals."""
-        return self.topology.closed and self.topology.consistent and self.volume() > 0.0
 
     def oriented(self) -> TriangulatedBody:
         """A copy with consistent, outward orientation (each connected component separately)."""
@@ -195,232 +175,6 @@ class TriangulatedBody:
         t = kwargs.pop("triangles")
         return TriangulatedBody(v, t, **kwargs)
 
-    # ------------------------------------------------------------------ basic geometry
-    @property
-    def n_vertices(self) -> int:
-        """Number of vertices."""
-        return len(self.vertices)
-
-    @property
-    def n_triangles(self) -> int:
-        """Number of triangles."""
-        return len(self.triangles)
-
-    def _corners(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        v, t = self.vertices, self.triangles
-        return v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
-
-    @property
-    def face_areas(self) -> FloatArray:
-        """(n_triangles,) triangle areas [m²]."""
-        if "areas" not in self._cache:
-            a, b, c = self._corners()
-            self._cache["areas"] = _frozen(0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1))
-        out: FloatArray = self._cache["areas"]
-        return out
-
-    @property
-    def face_normals(self) -> FloatArray:
-        """(n_triangles, 3) outward unit normals of the flat facets."""
-        if "fnormals" not in self._cache:
-            a, b, c = self._corners()
-            nrm = np.cross(b - a, c - a)
-            ln = np.linalg.norm(nrm, axis=1)
-            self._cache["fnormals"] = _frozen(nrm / np.where(ln > 0, ln, 1.0)[:, None])
-        out: FloatArray = self._cache["fnormals"]
-        return out
-
-    def area(self) -> float:
-        """Surface area [m²]."""
-        return float(self.face_areas.sum())
-
-    def volume(self) -> float:
-        """Signed enclosed volume [m³] (positive for outward normals)."""
-        a, b, c = self._corners()
-        return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
-
-    @property
-    def vertex_normals(self) -> FloatArray:
-        """(n_vertices, 3) angle-weighted unit vertex normals (cached)."""
-        if "vnormals" not in self._cache:
-            nrm, _ = vertex_normals(self.vertices, self.triangles, self.face_normals, self.crease_angle)
-            self._cache["vnormals"] = _frozen(nrm)
-        out: FloatArray = self._cache["vnormals"]
-        return out
-
-    @property
-    def corner_normals(self) -> FloatArray:
-        """(n_triangles, 3, 3) normal of each triangle corner, averaged only across non-crease edges."""
-        if "cnormals" not in self._cache:
-            _, cn = vertex_normals(self.vertices, self.triangles, self.face_normals, self.crease_angle)
-            self._cache["cnormals"] = _frozen(cn)
-        out: FloatArray = self._cache["cnormals"]
-        return out
-
-    def _index(self) -> ClosestPointIndex:
-        if "index" not in self._cache:
-            self._cache["index"] = ClosestPointIndex(self.vertices, self.triangles, self.topology.neighbors)
-        idx: ClosestPointIndex = self._cache["index"]
-        return idx
-
-    def _bary_gradients(self) -> FloatArray:
-        """(n_triangles, 3, 3) in-plane gradient of each barycentric coordinate [1/m]."""
-        if "bgrad" not in self._cache:
-            self._cache["bgrad"] = _frozen(barycentric_gradients(*self._corners()))
-        out: FloatArray = self._cache["bgrad"]
-        return out
-
-    # ------------------------------------------------------------------ queries
-    def closest_facets(self, points: ArrayLike, *, hint: ArrayLike | None = None) -> FacetHit:
-        """Exact closest point of each of ``points`` (n, 3) [m] on the flat facets.
-
-        ``hint`` (n,) are faces of a previous call (warm start; the answer stays exact).
-        """
-        x = check_array(points, "points", shape=(None, 3))
-        h = None
-        if hint is not None:
-            h = check_array(hint, "hint", shape=(len(x),), dtype=np.int64)
-            if len(h) and (h.min() < 0 or h.max() >= self.n_triangles):
-                raise fail("hint", f"face indices in [0, {self.n_triangles - 1}]", f"{h.min()}..{h.max()}")
-        if len(x) == 0:
-            e = np.empty((0, 3))
-            return FacetHit(np.empty(0, dtype=np.int64), e, e.copy(), np.empty(0))
-        return self._index().query(x, h)
-
-    def query(self, points: ArrayLike, *, hint: ArrayLike | None = None, curvature: bool = True) -> SurfaceQuery:
-        """Smoothed closest-point query (see the module docstring).
-
-        Parameters
-        ----------
-        points
-            (n, 3) query points [m].
-        hint
-            (n,) faces returned by a previous call for nearby points (warm start).
-        curvature
-            Compute ``hessian`` (n, 3, 3) [1/m]; ``False`` saves time and returns ``None``.
-
-        Returns
-        -------
-        SurfaceQuery
-            ``gap`` (n,) [m] to the smoothed surface (> 0 outside), ``normal`` (n, 3) the
-            interpolated unit normal, ``closest`` = ``x − gap·normal`` (n, 3) [m] (the foot on the
-            smoothed surface), ``hessian``, ``face`` (n,) and ``barycentric`` (n, 3) of the foot.
-        """
-        hit = self.closest_facets(points, hint=hint)
-        x = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3).T)
-        gap, nrm, closest, hess, bary, face = smooth_query(
-            x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
-            self.topology.neighbors,
-        )
-        return SurfaceQuery(
-            gap=gap,
-            normal=nrm,
-            closest=closest,
-            hessian=hess,
-            face=face,
-            barycentric=bary,
-        )
-
-    _phong_iterations = 6
-
-    def _coordinate_major(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Vertices (3, n_vertices), corner normals (3 corners, 3, m), barycentric gradients (3, 3, m)."""
-        if "cmajor" not in self._cache:
-            vt = np.ascontiguousarray(self.vertices.T)
-            cnt = np.ascontiguousarray(np.transpose(self.corner_normals, (1, 2, 0)))
-            bgt = np.ascontiguousarray(np.transpose(self._bary_gradients(), (1, 2, 0)))
-            self._cache["cmajor"] = (vt, cnt, bgt)
-        out: tuple[FloatArray, FloatArray, FloatArray] = self._cache["cmajor"]
-        return out
-
-    def vertex_field_at(self, query: SurfaceQuery | FacetHit, values: ArrayLike) -> FloatArray:
-        """Barycentric interpolation of a per-vertex field at the feet of a query.
-
-        Parameters
-        ----------
-        query
-            A result of :meth:`query` (or :meth:`closest_facets`).
-        values
-            (n_vertices,) or (n_vertices, k) values at the vertices.
-
-        Returns
-        -------
-        (n,) or (n, k) interpolated values.
-        """
-        face, bary = query.face, query.barycentric
-        if face is None or bary is None:
-            raise fail("query", "a query of this triangulated body (with face and barycentric)", "face=None")
-        vals = check_array(values, "values")
-        if vals.ndim not in (1, 2) or vals.shape[0] != self.n_vertices:
-            raise fail("values", f"an array of shape ({self.n_vertices},) or ({self.n_vertices}, k)", vals.shape)
-        if len(face) and (face.min() < 0 or face.max() >= self.n_triangles):
-            raise fail("query", "faces of this body", f"face indices up to {face.max()}")
-        picked = vals[self.triangles[face]]  # (n, 3) or (n, 3, k)
-        if vals.ndim == 1:
-            return np.asarray(np.einsum("ni,ni->n", bary, picked))
-        return np.asarray(np.einsum("ni,nik->nk", bary, picked))
-
-    def nearest_vertices(self, points: ArrayLike) -> NDArray[np.int64]:
-        """(n,) id of the vertex nearest each of ``points`` (n, 3) [m] (Euclidean, a k-d tree)."""
-        x = check_array(points, "points", shape=(None, 3))
-        if "kdtree" not in self._cache:
-            from scipy.spatial import cKDTree
-
-            self._cache["kdtree"] = cKDTree(self.vertices)
-        _, nearest = self._cache["kdtree"].query(x)
-        return np.asarray(nearest, dtype=np.int64)
-
-    def regions_at(self, points: ArrayLike) -> dict[str, NDArray[np.bool_]]:
-        """Region membership of ``points`` (n, 3) [m]: ``{region: (n,) bool}``.
-
-        A point is in a region when its nearest vertex (:meth:`nearest_vertices`) is; empty for a
-        body without regions.
-        """
-        if not self.regions:
-            return {}
-        nearest = self.nearest_vertices(points)
-        return {name: np.isin(nearest, ids) for name, ids in self.regions.items()}
-
-    def tissue_thickness_at(self, query: SurfaceQuery) -> FloatArray | None:
-        """(n,) tissue thickness [m] at the feet of ``query``, or ``None`` without thickness data."""
-        if self.tissue_thickness is None:
-            return None
-        return self.vertex_field_at(query, self.tissue_thickness)
-
-    def cross_section(self, height: float, n_points: int = 256) -> FloatArray:
-        """Outer loop of the section by the plane ``z = height``.
-
-        Returns (n_points, 2) ``(x, y)`` [m] at equal arclength, counter-clockwise seen from
-        +z, starting where the ray from the loop centroid towards −y leaves the loop (the back).
-        """
-        z = check_real(height, "height")
-        n = check_int(n_points, "n_points", low=8)
-        t = self.topology
-        loops = section_loops(self.vertices, t.edges, t.face_edges, z)
-        if not loops:
-            lo, hi = float(self.vertices[:, 2].min()), float(self.vertices[:, 2].max())
-            raise fail("height", f"a height that cuts the body (z in ({lo:.4g}, {hi:.4g}) m)", height)
-        areas = [polygon_area(loop) for loop in loops]
-        k = int(np.argmax(np.abs(areas)))
-        loop = loops[k] if areas[k] > 0 else loops[k][::-1]
-        return resample_from_back(loop, n)
-
-    def self_intersections(self, region_vertices: ArrayLike | None = None) -> int:
-        """Number of intersecting pairs of triangles that share no vertex.
-
-        ``region_vertices`` restricts the count to pairs in which at least one triangle has a
-        vertex in the given set. Coplanar overlaps are not counted.
-        """
-        mask = None
-        if region_vertices is not None:
-            ids = check_array(region_vertices, "region_vertices", ndim=1, dtype=np.int64)
-            if len(ids) and (ids.min() < 0 or ids.max() >= self.n_vertices):
-                raise fail("region_vertices", f"vertex ids in [0, {self.n_vertices - 1}]", f"{ids.min()}..{ids.max()}")
-            flag = np.zeros(self.n_vertices, dtype=bool)
-            flag[ids] = True
-            mask = np.any(flag[self.triangles], axis=1)
-        return count_self_intersections(self.vertices, self.triangles, mask)
-
     # ------------------------------------------------------------------ derived bodies
     def with_vertices(self, new_vertices: ArrayLike, *, check: bool = True) -> TriangulatedBody:
         """Same topology and metadata on moved vertices (a new posture).
@@ -444,7 +198,13 @@ class TriangulatedBody:
         return self._replace(vertices=v, landmarks=marks, check=check)
 
     def translated(self, shift: ArrayLike) -> TriangulatedBody:
-        """The body moved by ``shift`` (3,) [m]."""
+        """Deprecated: the body moved by ``shift`` (3,) [m]; use :meth:`with_vertices`.
+
+        ``body.with_vertices(body.vertices + shift)`` gives the same body (its landmarks follow the
+        surface). Emits a :class:`DeprecationWarning`; will be removed in a later release.
+        """
+        warnings.warn("TriangulatedBody.translated is deprecated; use body.with_vertices(body.vertices + shift).",
+                      DeprecationWarning, stacklevel=2)
         d = check_array(shift, "shift", shape=(3,))
         marks = {k: val + d for k, val in self.landmarks.items()}
         return self._replace(vertices=self.vertices + d, landmarks=marks, check=False)
