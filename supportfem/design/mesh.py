@@ -11,8 +11,9 @@ unrolled pattern plus the map that merges seam nodes.
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -168,6 +169,68 @@ def mapped_loop_mesh(u: FloatArray, lower: FloatArray, width: FloatArray, rows: 
     tris[0::2], tris[1::2] = tri1, tri2
     m = MeshTri(np.vstack([uu, vv]), np.ascontiguousarray(tris.T))
     return m, node
+
+
+def mirrored_columns(d: FloatArray, length: float) -> FloatArray:
+    """The u [m] at the distances ``d`` (k,) (sorted, from 0) from the front centre, on both sides.
+
+    ``u = L/2 ∓ d`` for a loop of ``length`` L: (2k − 1,) sorted values, ``u = L/2`` once.
+    """
+    c = 0.5 * length
+    return np.concatenate([c - d[::-1], c + d[1:]])
+
+
+def mirrored_loop_mesh(
+    *,
+    length: float,
+    element_size: float,
+    widest: float,
+    required_breaks: FloatArray,
+    all_breaks: FloatArray,
+    lower_edge: Callable[[FloatArray], FloatArray],
+    width_at: Callable[[FloatArray], FloatArray],
+    zone_ids: Callable[[FloatArray], IntArray],
+    zone_names: tuple[str, ...],
+) -> PatternMesh:
+    """The mapped triangulation of a loop pattern mirror-symmetric about ``u = L/2``, seam merged.
+
+    Columns, as distances from the front centre in [0, L/2]: ``required_breaks`` (sorted, the
+    profile's section and closure ends), those of ``all_breaks`` farther than ``h/2`` from every
+    required one, and a uniform subdivision with spacing ≤ ``h = element_size`` [m] between them;
+    mirrored to both sides by :func:`mirrored_columns`. Rows: ``ceil(widest / h)`` equal divisions
+    of ``[lower_edge(u), lower_edge(u) + width_at(u)]`` (callables of (k,) u [m] → (k,) [m]) in
+    every column (:func:`mapped_loop_mesh`). ``element_zones`` are ``zone_ids`` of the element
+    centroids' ``u``; ``node_sets`` the ``"lower"`` (row 0) and ``"upper"`` (last row) edges. The
+    size is checked by :func:`check_mesh_size` before anything is built.
+    """
+    h, L = element_size, length
+    # columns: L/h plus at most two extra per section boundary; rows: widest/h
+    columns = ceil_count(L / h) + 2.0 * len(all_breaks)
+    check_mesh_size(2.0 * columns * ceil_count(widest / h - 1e-9), h, area=L * widest,
+                    what=f"a belt pattern of loop length {L:g} m and width up to {widest:g} m")
+    optional = np.setdiff1d(all_breaks, required_breaks)
+    keep = [x for x in optional if np.min(np.abs(required_breaks - x)) > 0.5 * h]
+    breaks = np.unique(np.concatenate([required_breaks, np.asarray(keep, dtype=float)]))
+    cols = [np.array([0.0])]
+    for lo, hi in itertools.pairwise(breaks):
+        n = max(1, math.ceil((hi - lo) / h - 1e-9))
+        cols.append(np.linspace(lo, hi, n + 1)[1:])
+    u = mirrored_columns(np.concatenate(cols), L)
+    nv = max(1, math.ceil(widest / h - 1e-9))
+    m, node = mapped_loop_mesh(u, lower_edge(u), width_at(u), nv, L)
+    node_map = merge_seam(m, L)
+    centroid_u = m.p[0, m.t].mean(axis=0)
+    lower = np.unique(node_map[node[:, 0]])
+    upper = np.unique(node_map[node[:, -1]])
+    return PatternMesh(
+        mesh=m,
+        node_map=node_map,
+        closed=True,
+        length=L,
+        node_sets={"lower": lower, "upper": upper},
+        element_zones=zone_ids(centroid_u),
+        zone_names=zone_names,
+    )
 
 
 def merge_seam(mesh: MeshTri, length: float) -> IntArray:

@@ -26,7 +26,6 @@ across the front panel.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -38,7 +37,7 @@ from numpy.typing import ArrayLike
 from .._smoothstep import smoothstep
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_choice, check_positive, check_real, fail
-from .mesh import PatternMesh, ceil_count, check_mesh_size, mapped_loop_mesh, merge_seam
+from .mesh import PatternMesh, mirrored_columns, mirrored_loop_mesh
 
 __all__ = [
     "ZONE_NAMES",
@@ -302,8 +301,7 @@ class BeltPattern:
         return np.unique(np.clip(pts, 0.0, c))
 
     def _u_from_d(self, d: FloatArray) -> FloatArray:
-        c = 0.5 * self.loop_length
-        return np.concatenate([c - d[::-1], c + d[1:]])
+        return mirrored_columns(d, self.loop_length)
 
     def integrate(
         self,
@@ -376,37 +374,7 @@ class BeltPattern:
         L = self.loop_length
         if h > L / 6.0:
             raise fail("element_size", f"at most a sixth of the loop length ({L / 6:g} m)", element_size)
-        widest = max(self.front_width, self.side_width, self.back_width)
-        # columns: L/h plus at most two extra per section boundary; rows: widest/h
-        columns = ceil_count(L / h) + 2.0 * len(self._d_breaks(required_only=False))
-        check_mesh_size(2.0 * columns * ceil_count(widest / h - 1e-9), h, area=L * widest,
-                        what=f"a belt pattern of loop length {L:g} m and width up to {widest:g} m")
-        d_nodes = self._column_distances(h)
-        u = self._u_from_d(d_nodes)
-        nv = max(1, math.ceil(max(self.front_width, self.side_width, self.back_width) / h - 1e-9))
-        m, node = mapped_loop_mesh(u, self.lower_edge(u), self.width_at(u), nv, L)
-        node_map = merge_seam(m, L)
-        centroid_u = m.p[0, m.t].mean(axis=0)
-        lower = np.unique(node_map[node[:, 0]])
-        upper = np.unique(node_map[node[:, -1]])
-        return PatternMesh(
-            mesh=m,
-            node_map=node_map,
-            closed=True,
-            length=L,
-            node_sets={"lower": lower, "upper": upper},
-            element_zones=self.zone_ids(centroid_u),
-            zone_names=self.zone_names,
-        )
-
-    def _column_distances(self, h: float) -> FloatArray:
-        """Column positions as distances from the front centre, 0 … L/2."""
-        required = self._d_breaks(required_only=True)
-        optional = np.setdiff1d(self._d_breaks(required_only=False), required)
-        keep = [x for x in optional if np.min(np.abs(required - x)) > 0.5 * h]
-        breaks = np.unique(np.concatenate([required, np.asarray(keep, dtype=float)]))
-        cols = [np.array([0.0])]
-        for lo, hi in itertools.pairwise(breaks):
-            n = max(1, math.ceil((hi - lo) / h - 1e-9))
-            cols.append(np.linspace(lo, hi, n + 1)[1:])
-        return np.concatenate(cols)
+        return mirrored_loop_mesh(
+            length=L, element_size=h, widest=max(self.front_width, self.side_width, self.back_width),
+            required_breaks=self._d_breaks(required_only=True), all_breaks=self._d_breaks(required_only=False),
+            lower_edge=self.lower_edge, width_at=self.width_at, zone_ids=self.zone_ids, zone_names=self.zone_names)
