@@ -1,6 +1,7 @@
 """Local certificate for warm-started closest-point queries (no tree search).
 
-Used by :class:`supportfem.query._closest.ClosestPointIndex` when a hint is given.
+Used by :class:`supportfem.query._closest.ClosestPointIndex` when a hint is given; the face rings
+it certifies, and their evaluation, are :mod:`supportfem.query._rings`.
 
 Certificate
 -----------
@@ -55,6 +56,7 @@ from .._typing import BoolArray, FloatArray, IntArray
 from ._bounds import _dot, _edge_ratio_min, _limit, _separation
 from ._index_data import IndexData
 from ._kernels import _dist2
+from ._rings import FaceRings
 
 __all__ = ["IndexData", "LocalCertificate"]
 
@@ -66,12 +68,11 @@ _REACH = 12.0  # clearance cap R in median enclosing radii of the triangles
 _REACH_SMALL = 2.0  # level-1 cap R₁ (same unit)
 _DELTA = 0.15  # in-plane tolerance δ₀ off the prism, in units of ρ_f
 _BLOCK = 1024  # faces per block (keeps the (block, K) temporaries in cache)
-_SAFETY = 1.0 - 1e-9
-_SLOT_TOL = 1e-5  # relative allowance for the float32 ring-slot bounds  # relative margin on the clearance (rounding)
+_SAFETY = 1.0 - 1e-9  # relative margin on the clearance (rounding)
 
 
 class LocalCertificate:
-    """Face rings and cached clearances of a closest-point index (:class:`IndexData`).
+    """Cached clearances of a closest-point index (:class:`IndexData`) over its face rings (:attr:`ring`).
 
     Parameters
     ----------
@@ -103,36 +104,14 @@ class LocalCertificate:
         self.edge_offset = np.einsum("jkm,mkj->km", self.edge_normal, np.roll(corners, -1, axis=1))  # (3, m)
         self.vertices_t = np.ascontiguousarray(v.T)
         self.samples_t = np.ascontiguousarray(index.samples.T)
-        self.planes = np.ascontiguousarray(np.column_stack([index.unit_normal, self.offset]))  # (m, 4)
         # clearance [m] per side (0: along +n, 1: along −n) for δ₀ = 0 and δ₀ = 0.15 ρ_f; NaN = not yet
         self.clear_in = np.full((2, m), np.nan)
         self.clear_off = np.full((2, m), np.nan)
         self.n_cached = 0  # clearances computed so far
         self.level = np.zeros((2, m), dtype=np.int8)  # 0: none, 1: cap R₁, 2: cap R
-        self.rings, complete = self._face_rings()
-        self.complete = complete
-        # (m, P, 8) float32 ring-slot bounds, filled per face on first use (np.zeros: pages untouched)
-        self.slot_coef = np.zeros((8, *self.rings.shape), dtype=np.float32)
-        self.ring_below = np.zeros((2, m), dtype=bool)  # per side: the whole ring on the far side
-
-    # ------------------------------------------------------------------ construction
-    def _face_rings(self) -> tuple[IntArray, BoolArray]:
-        """(m, P) triangles sharing a corner with each face (padded with the face), completeness."""
-        idx = self.index
-        m = idx.n_triangles
-        cs = idx.sample_of_vertex[idx.triangles]  # (m, 3) sample of each corner
-        rp = np.sort(idx.ring_pad[cs].reshape(m, -1), axis=1)
-        dup = np.zeros(rp.shape, dtype=bool)
-        dup[:, 1:] = rp[:, 1:] == rp[:, :-1]
-        rp[dup] = m
-        rp.sort(axis=1)
-        count = np.sum(rp < m, axis=1)
-        width = int(min(count.max(), max(np.quantile(count, 0.999), 1)))
-        rings = rp[:, :width]
-        own = np.broadcast_to(np.arange(m)[:, None], rings.shape)
-        rings = np.ascontiguousarray(np.where(rings == m, own, rings))
-        complete = (count <= width) & ~np.any(idx.has_overflow[cs], axis=1)
-        return rings, complete
+        self.ring = FaceRings(index, normal=self.normal, offset=self.offset, centroid=self.centroid, rho=self.rho,
+                              vertices_t=self.vertices_t)
+        self.rings, self.complete = self.ring.rings, self.ring.complete
 
     def clearance(
         self, face: IntArray, side: IntArray, inside: BoolArray, need: FloatArray, budget: int
@@ -163,7 +142,7 @@ class LocalCertificate:
                 new = np.unique(keys // 2)
                 new = new[np.all(self.level[:, new] == 0, axis=0)]
                 for start in range(0, len(new), _BLOCK):
-                    self._slot_bounds(new[start : start + _BLOCK])
+                    self.ring.fill_slot_bounds(new[start : start + _BLOCK])
             attempts = _ATTEMPTS_SMALL if lev == 1 else _ATTEMPTS
             cap = self.reach_small if lev == 1 else self.reach
             for start in range(0, len(keys), _BLOCK):
@@ -297,7 +276,6 @@ class LocalCertificate:
         e_in = full * full
         e_off = np.maximum(lat - d0, 0.0) ** 2 - d0 * d0
         e_off = np.where(eta_max <= 0.0, e_off + eta_max * eta_max, e_off)
-        # in the prism: min over T of (s² + η²)/(2η) along the best in-plane direction (exact on T)
         # in the prism: min over T of (s² + η²)/(2η) for each in-plane direction separating T
         # from the face (s ≥ 0 on all of T); each gives a valid bound, keep the largest
         ratio = np.zeros(len(tri))
@@ -317,98 +295,3 @@ class LocalCertificate:
             ratio = np.maximum(ratio, np.where(ok, r_u, 0.0))
         lim_in = np.maximum(_limit(e_in, eta_max), ratio)
         return lim_in, _limit(e_off, eta_max)
-
-    # ------------------------------------------------------------------ query
-    def ring_minimum(
-        self,
-        x: FloatArray,
-        pts: IntArray,
-        face: IntArray,
-        d2: FloatArray,
-        prism: tuple[FloatArray, FloatArray, FloatArray] | None = None,
-    ) -> tuple[FloatArray, IntArray]:
-        """Best squared distance [m²] and face over the face ring of ``face`` for points ``pts``.
-
-        ``d2`` (k,) is the squared distance to ``face`` itself. Ring triangles whose lower
-        bound is not below ``sqrt(d2)`` are skipped: the plane distance, and, for points in the
-        prism given by ``prism = (h, v, w)`` (signed height [m] and plane parameters, (k,) each),
-        the plane distance combined with one edge half-plane (:meth:`_slot_bounds`).
-        """
-        best_d2 = d2.copy()
-        best_f = face.copy()
-        if prism is None:
-            sub = np.arange(len(pts))
-            rings = self.rings[face]  # (k, P)
-            xp = x[:, pts]
-            pl = self.planes[rings]  # (k, P, 4): unit normal, offset
-            pd = pl[:, :, 0] * xp[0][:, None] + pl[:, :, 1] * xp[1][:, None] + pl[:, :, 2] * xp[2][:, None]
-            pd -= pl[:, :, 3]
-            lim = np.sqrt(np.maximum(d2, 0.0)) * (1.0 + _SLOT_TOL)
-            cand = (pd * pd < (lim * lim)[:, None]) & (rings != face[:, None])
-        else:
-            # a ring entirely on the far side of the plane cannot come closer than the face
-            sub = np.flatnonzero(~self.ring_below[(prism[0] < 0.0).astype(np.int64), face])
-            fs = face[sub]
-            rings = self.rings[fs]
-            h, v, w = (q[sub].astype(np.float32)[:, None] for q in prism)
-            co = self.slot_coef[:, fs]  # (8, k, P) float32
-            pd = co[0] * h + co[1] * v + co[2] * w + co[3]
-            ed = co[4] * h + co[5] * v + co[6] * w + co[7]
-            np.minimum(ed, 0.0, out=ed)
-            lim = np.sqrt(np.maximum(d2[sub], 0.0)) + _SLOT_TOL * (np.abs(prism[0][sub]) + 4.0 * self.rho[fs])
-            cand = pd * pd + ed * ed < (lim * lim).astype(np.float32)[:, None]
-        row, col = np.nonzero(cand)
-        if len(row):
-            tri = rings[row, col]
-            p = sub[row]
-            dd = _dist2(x[:, pts[p]], np.take(self.index.pre, tri, axis=1))
-            low = best_d2.copy()
-            np.minimum.at(low, p, dd)
-            win = np.flatnonzero((dd == low[p]) & (dd < best_d2[p]))[::-1]  # the first in ring order wins
-            best_d2[p[win]] = dd[win]
-            best_f[p[win]] = tri[win]
-        return best_d2, best_f
-
-    def _slot_bounds(self, face: IntArray) -> None:
-        """Fill ``slot_coef`` for ``face``: per ring slot, two affine functions of ``(h, v, w)``.
-
-        For ``x = a + v ab + w ac + h n`` (``n``, ``a``, ``ab``, ``ac`` of the face) and a ring
-        triangle ``T``, ``pd = n_T·x − o_T`` is the signed distance to its plane and
-        ``ed = μ·(x − u)`` the signed in-plane distance inside one of its edges (``u`` on the
-        edge, ``μ`` the inward unit edge normal in the plane of ``T``, the edge chosen to
-        separate ``T`` from the face centroid the most), so ``dist(x, T)² ≥ pd² + min(ed, 0)²``.
-        Own-face slots get ``pd = 10¹⁸`` (never candidates). Stored in float32; the rounding is
-        covered by the tolerance in :meth:`ring_minimum`.
-        """
-        idx = self.index
-        rings = self.rings[face]  # (k, P)
-        pre = idx.pre[:, face][:, :, None]  # (15, k, 1)
-        nf = self.normal[:, face][:, :, None]
-        a, ab, ac = pre[0:3], pre[3:6], pre[6:9]
-        nt = self.normal[:, rings]  # (3, k, P)
-        coef = np.empty((8, *rings.shape))
-        for j, vec in enumerate((nf, ab, ac)):
-            coef[j] = _dot(nt, vec)
-        coef[3] = _dot(nt, a) - self.offset[rings]
-        corners = self.vertices_t[:, idx.triangles[rings]]  # (3, k, P, 3)
-        cen = self.centroid[:, face][:, :, None]
-        best = np.full(rings.shape, np.inf)
-        for e in range(3):
-            u1, u2, u3 = corners[..., (e + 1) % 3], corners[..., (e + 2) % 3], corners[..., e]
-            eu = u2 - u1
-            mu = np.stack([nt[1] * eu[2] - nt[2] * eu[1], nt[2] * eu[0] - nt[0] * eu[2], nt[0] * eu[1] - nt[1] * eu[0]])
-            mu /= np.sqrt(_dot(mu, mu))
-            mu *= np.where(_dot(mu, u3 - u1) < 0.0, -1.0, 1.0)
-            at_c = _dot(mu, cen - u1)
-            pick = at_c < best
-            best = np.where(pick, at_c, best)
-            for j, vec in enumerate((nf, ab, ac)):
-                coef[4 + j] = np.where(pick, _dot(mu, vec), coef[4 + j])
-            coef[7] = np.where(pick, _dot(mu, a - u1), coef[7])
-        own = rings == face[:, None]
-        coef[3][own] = 1e18
-        coef[4:, own] = 0.0
-        self.slot_coef[:, face] = coef.astype(np.float32)
-        hts = _dot(nf[:, :, :, None], corners - a[:, :, :, None])  # (k, P, 3) corner heights
-        self.ring_below[0, face] = np.all(hts <= 0.0, axis=(1, 2))
-        self.ring_below[1, face] = np.all(hts >= 0.0, axis=(1, 2))

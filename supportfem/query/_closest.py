@@ -359,7 +359,7 @@ class ClosestPointIndex:
         best.face[:] = face
         ci = inside[c]
         for sel, prism in ((c[ci], True), (c[~ci], False)):
-            best.d2[sel], best.face[sel] = loc.ring_minimum(
+            best.d2[sel], best.face[sel] = loc.ring.minimum(
                 x, sel, face[sel], d2[sel], (h[sel], vw[0, sel], vw[1, sel]) if prism else None
             )
         done[c] = True
