@@ -5,19 +5,35 @@ from __future__ import annotations
 import csv
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from ._typing import FloatArray, IntArray
 from .journal import Journal, atomic_write
 from .solver.result import WearingResult
 
 if TYPE_CHECKING:
     from .bodies.triangulated import TriangulatedBody
-    from .motion import MotionResult
     from .solver.motion import MotionState
 
 __all__ = ["StateStore", "save_motion"]
+
+
+class _SavedMotion(Protocol):
+    """What the writers read of a :class:`~supportfem.motion.MotionResult`."""
+
+    @property
+    def times(self) -> FloatArray: ...
+    @property
+    def frames(self) -> tuple[WearingResult, ...]: ...
+    @property
+    def body_vertices(self) -> FloatArray: ...
+    @property
+    def body_triangles(self) -> IntArray: ...
+    @property
+    def info(self) -> dict[str, Any]: ...
+    def rows(self) -> list[dict[str, Any]]: ...
 
 
 class StateStore:
@@ -76,13 +92,12 @@ class StateStore:
         return frames, last + 1
 
 
-def _write_csv(result: MotionResult, path: Path) -> None:
-    from .motion import METRIC_COLUMNS
-
+def _write_csv(result: _SavedMotion, path: Path) -> None:
+    rows = result.rows()  # one dict per frame, keyed by the table's columns in order
     with atomic_write(path) as fh:
         w = csv.writer(fh)
-        w.writerow(METRIC_COLUMNS)
-        for row in result.rows():
+        w.writerow(list(rows[0]) if rows else [])
+        for row in rows:
             w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row.values()])
 
 
@@ -98,8 +113,8 @@ def _series(path: Path, points: Any, cells: Any, times: Any, data: list[dict[str
     os.replace(tmp, path)
 
 
-def save_motion(result: MotionResult, directory: Path) -> list[Path]:
-    """Write the files of :meth:`MotionResult.save` (see there)."""
+def save_motion(result: _SavedMotion, directory: Path) -> list[Path]:
+    """Write the files of :meth:`~supportfem.motion.MotionResult.save` (see there)."""
     directory.mkdir(parents=True, exist_ok=True)
     csv_path = directory / "metrics.csv"
     _write_csv(result, csv_path)

@@ -8,30 +8,33 @@ from the previous one with the friction state carried in body-material
 coordinates (:mod:`supportfem.solver.motion`). Per frame the metrics of
 :func:`~supportfem.metrics.comfort.frame_metrics` are tabulated with the support change
 ``V_t = |F_t − F_{t−1}|`` (eq. 14), and the sequence comfort (eq. 15) is reported.
+
+The result and its table are :mod:`supportfem._motion_result` (:class:`MotionResult` and
+:data:`METRIC_COLUMNS` are importable from here), the input checks :mod:`supportfem._motion_checks`,
+the files :mod:`supportfem._motion_io`.
 """
 
 from __future__ import annotations
 
-import hashlib
 import time as _time
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from ._typing import FloatArray
-from ._validation import check_array, check_positive, check_real, fail
+from ._motion_checks import _check_bodies, _check_inertia, _check_times, _sha
+from ._motion_result import METRIC_COLUMNS, MotionResult, _result, _Table
+from ._validation import check_positive, check_real, fail
 from .bodies.triangulated import TriangulatedBody
 from .design.mesh import Band, PatternMesh
 from .errors import ConvergenceError
 from .journal import Journal
 from .materials.contact_law import NormalContactLaw
 from .materials.fabric import Fabric
-from .metrics.comfort import DEFAULT, ComfortParameters, frame_metrics, sequence_comfort
-from .metrics.support import support_target_mask
+from .metrics.comfort import DEFAULT, ComfortParameters
 from .solver.inertia import Inertia
 from .solver.motion import MotionOptions, MotionState
 from .solver.result import WearingResult
@@ -39,175 +42,6 @@ from .solver.wearing import ElasticFieldLike, PatternLike
 from .study.settings import describe, digest
 
 __all__ = ["METRIC_COLUMNS", "MotionResult", "design_motion", "solve_motion"]
-
-
-#: the per-frame table's columns, in order (units in the names; ``status`` is text)
-METRIC_COLUMNS = (
-    "frame", "time", "phase", "status", "support_force_N", "support_force_total_N", "peak_pressure_kPa",
-    "p99_pressure_kPa", "mean_pressure_kPa", "dispersion", "pressure_gradient_kPa_per_m", "slip_mm",
-    "slip_increment_mm", "slipping_fraction", "support_change_N", "frame_comfort", "comfort_index",
-    "contact_area_m2", "iterations", "bisections",
-)
-
-
-@dataclass(frozen=True)
-class MotionResult:
-    """The belt through a motion.
-
-    Attributes
-    ----------
-    times
-        (T,) times of the solved frames [s].
-    frames
-        The T solved states (frame 0 = the donned state of :func:`solve_wearing`).
-    metrics
-        The per-frame table: ``{column: (T,) values}`` with the columns :data:`METRIC_COLUMNS`
-        (``support_change_N`` is ``V_t``, ``frame_comfort`` ``C_t`` of eq. 14, ``comfort_index`` the
-        eq.-15 comfort of the frame alone, ``slip_mm`` the mean slip of the contact nodes relative to
-        the body since donning, ``slip_increment_mm`` in this frame).
-    sequence_comfort
-        ``C = mean_t C_t − ζ max_t max(0, p_t^max − p_lim)`` (eq. 15) over the solved frames.
-    status
-        ``"completed"`` (every frame solved), ``"sliding"`` (the belt lost its static
-        equilibrium on the last frame; the frames after it were not solved) or ``"failed"`` (the
-        ``partial_result`` of a :class:`~supportfem.errors.ConvergenceError`: the frames before
-        the one that could not be solved).
-    body_vertices
-        (T, n_vertices, 3) body vertices of each solved frame [m]; ``body_triangles`` their triangles.
-    phases
-        (T,) phase label of each frame ("" without phases).
-    donning_seconds, seconds
-        Wall time of the donning and of the whole run [s].
-    """
-
-    times: FloatArray
-    frames: tuple[WearingResult, ...]
-    metrics: dict[str, NDArray[Any]]
-    sequence_comfort: float
-    status: str
-    body_vertices: FloatArray
-    body_triangles: NDArray[np.int64]
-    phases: tuple[str, ...] = ()
-    donning_seconds: float = 0.0
-    seconds: float = 0.0
-    info: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def volatility(self) -> float:
-        """Standard deviation / mean of the support force ``F_t`` over the frames (0 without support)."""
-        f = np.asarray(self.metrics["support_force_N"], dtype=float)
-        mean = float(np.mean(f))
-        return float(np.std(f)) / mean if mean > 0.0 else 0.0
-
-    def phase_table(self) -> dict[str, dict[str, float]]:
-        """Per phase (in order of appearance): mean, min and max support [N], mean peak pressure
-        [kPa], mean frame comfort and the number of frames."""
-        out: dict[str, dict[str, float]] = {}
-        labels = np.asarray(self.metrics["phase"], dtype=str)
-        for name in dict.fromkeys(labels.tolist()):
-            m = labels == name
-            f = np.asarray(self.metrics["support_force_N"], dtype=float)[m]
-            out[name] = {"support_force_N": float(f.mean()), "support_min_N": float(f.min()),
-                         "support_max_N": float(f.max()),
-                         "peak_pressure_kPa": float(np.mean(np.asarray(self.metrics["peak_pressure_kPa"])[m])),
-                         "frame_comfort": float(np.mean(np.asarray(self.metrics["frame_comfort"])[m])),
-                         "frames": float(np.count_nonzero(m))}
-        return out
-
-    def rows(self) -> list[dict[str, Any]]:
-        """The table as one dict per frame."""
-        return [{c: _scalar(self.metrics[c][k]) for c in METRIC_COLUMNS} for k in range(len(self.times))]
-
-    def save(self, directory: str | Path) -> list[Path]:
-        """Write ``metrics.csv`` (tidy, one row per frame), ``belt.xdmf`` (the belt's time series:
-        positions, displacement since donning, pressure, slip, elastic level) and ``body.xdmf``
-        (the body's vertices per frame) to ``directory``; returns the paths written."""
-        from ._motion_io import save_motion
-
-        return save_motion(self, Path(directory))
-
-
-def _scalar(value: Any) -> Any:
-    return value.item() if isinstance(value, np.generic) else value
-
-
-def _check_times(times: ArrayLike) -> FloatArray:
-    t = check_array(times, "times", ndim=1, min_len=1)
-    dt = np.diff(t)
-    if np.any(~(dt > 0.0)):
-        k = int(np.argmax(~(dt > 0.0)))
-        raise fail("times", "strictly increasing times (every time step dt > 0)",
-                   f"dt = {dt[k]:g} s between frames {k} and {k + 1}")
-    return t
-
-
-def _check_bodies(bodies: Iterable[Any], n: int) -> list[TriangulatedBody]:
-    if isinstance(bodies, TriangulatedBody) or not isinstance(bodies, Iterable):
-        raise fail("bodies", "a sequence or iterator of TriangulatedBody (one per time)", type(bodies).__name__)
-    out = list(bodies)
-    if len(out) == 0:
-        raise fail("bodies", "a non-empty sequence of TriangulatedBody", "an empty sequence")
-    if len(out) != n:
-        raise fail("times", f"one time per body ({len(out)} bodies)", f"{n} times")
-    first = out[0]
-    if not isinstance(first, TriangulatedBody):
-        raise fail("bodies[0]", "a TriangulatedBody", type(first).__name__)
-    for k, b in enumerate(out):
-        if not isinstance(b, TriangulatedBody):
-            raise fail(f"bodies[{k}]", "a TriangulatedBody", type(b).__name__)
-        if b.triangles.shape != first.triangles.shape or not np.array_equal(b.triangles, first.triangles):
-            raise fail(f"bodies[{k}]", f"the triangulation of bodies[0] ({first.n_vertices} vertices, "
-                       f"{first.n_triangles} triangles)", f"{b.n_vertices} vertices, {b.n_triangles} triangles")
-    return out
-
-
-def _check_inertia(inertia: Any) -> Inertia | None:
-    if isinstance(inertia, Inertia):
-        return inertia
-    if isinstance(inertia, (bool, np.bool_)):
-        return Inertia() if inertia else None
-    raise fail("inertia", "True, False or an Inertia", inertia)
-
-
-def _sha(*arrays: Any) -> str:
-    h = hashlib.sha256()
-    for a in arrays:
-        h.update(np.ascontiguousarray(np.asarray(a)).tobytes() if not isinstance(a, str) else a.encode())
-    return h.hexdigest()[:16]
-
-
-class _Table:
-    """Accumulates the per-frame metrics."""
-
-    def __init__(self, support_mask: Any, body_load: float | None, params: ComfortParameters) -> None:
-        self.support_mask, self.body_load, self.params = support_mask, body_load, params
-        self.rows: list[dict[str, Any]] = []
-
-    def add(self, result: WearingResult, body: TriangulatedBody, frame: int, t: float, phase: str) -> dict[str, Any]:
-        mask = support_target_mask(body, result.body_points) if self.support_mask is None else self.support_mask
-        previous = self.rows[-1]["support_force_N"] if self.rows else None
-        m = frame_metrics(result, support_mask=mask, body_load=self.body_load, params=self.params)
-        v = 0.0 if previous is None else abs(m["support_force_N"] - previous)
-        if v > 0.0:
-            m = frame_metrics(result, support_mask=mask, body_load=self.body_load, support_change=v,
-                              params=self.params)
-        inc = np.asarray(result.info.get("slip_increment", np.zeros(len(result.slip))))
-        touching = np.asarray(result.in_contact, dtype=bool)
-        row: dict[str, Any] = {
-            "frame": frame, "time": t, "phase": phase, "status": result.status,
-            "slip_increment_mm": 1e3 * float(np.mean(inc[touching])) if np.any(touching) else 0.0,
-            "slipping_fraction": float(result.info.get("slipping_fraction", 0.0)),
-            "iterations": result.iterations, "bisections": int(result.info.get("bisections", 0)),
-            "pressure_gradient_kPa_per_m": m["pressure_gradient_kPa_per_m"],
-        }
-        for key in METRIC_COLUMNS:
-            if key not in row:
-                row[key] = float(m[key])
-        self.rows.append(row)
-        return row
-
-    def columns(self) -> dict[str, NDArray[Any]]:
-        return {c: np.array([r[c] for r in self.rows]) for c in METRIC_COLUMNS}
 
 
 def solve_motion(
@@ -364,21 +198,6 @@ def _light(body: TriangulatedBody) -> TriangulatedBody:
     """Drop the cached search structures of a body that is no longer solved on."""
     body._cache.clear()
     return body
-
-
-def _result(frames: list[WearingResult], table: _Table, t: FloatArray, bodies: list[TriangulatedBody],
-            labels: tuple[str, ...], status: str, donning_seconds: float, t_start: float,
-            level: FloatArray | None) -> MotionResult:
-    n = len(frames)
-    cols = table.columns()
-    key = "peak_pressure_kPa" if table.params.peak_measure == "peak" else "p99_pressure_kPa"
-    comfort = sequence_comfort(cols["frame_comfort"], 1e3 * np.asarray(cols[key], dtype=float), params=table.params)
-    return MotionResult(
-        times=np.array(t[:n]), frames=tuple(frames), metrics=cols, sequence_comfort=comfort, status=status,
-        body_vertices=np.array([b.vertices for b in bodies[:n]]), body_triangles=np.array(bodies[0].triangles),
-        phases=labels[:n], donning_seconds=donning_seconds, seconds=_time.perf_counter() - t_start,
-        info={"element_level": level},
-    )
 
 
 def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> MotionResult:

@@ -35,7 +35,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("post-processing", ("metrics", "trajectories")),
     ("files", ("io",)),
     ("studies", ("study",)),
-    ("motion", ("motion|_motion_io",)),
+    ("motion", ("motion|_motion_result|_motion_checks|_motion_io",)),
     ("display", ("plot",)),
     ("applications", ("optimize", "report")),
     ("command line", ("cli",)),
@@ -43,11 +43,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
 ]
 
 #: Known back-imports inside one layer, with the reason they stay; each must still exist.
-ALLOWED: dict[tuple[str, str], str] = {
-    ("supportfem._motion_io", "supportfem.motion"): "the motion CSV writer reads motion.METRIC_COLUMNS (a "
-    "function-local import) and MotionResult (type only); both files are edited by the motion work, which moves "
-    "METRIC_COLUMNS next to the writer",
-}
+ALLOWED: dict[tuple[str, str], str] = {}
 
 
 def module_name(path: Path, root: Path, package: str) -> tuple[str, bool]:
