@@ -58,9 +58,9 @@ class PenaltyContact:
     stiffness: float
     onset: float = 0.0
 
-    #: contact continuation of the first wrap: a band laid on the body with no pressure yet and a
-    #: penalty 100× the membrane stiffness at once failed 3 times in 8; ramped 1e-2 → 1e-1 → 1 it
-    #: converged in ~13 iterations on every mesh from 384 to 50k triangles
+    #: contact continuation of the first wrap: the band is laid on the body with no pressure yet,
+    #: and a penalty 100× the membrane stiffness is too stiff a start for Newton, so the wrap is
+    #: solved at 1e-2, 1e-1 and 1 times the stiffness, each from the previous solution
     continuation: ClassVar[tuple[float, ...]] = (1e-2, 1e-1, 1.0)
 
     def __post_init__(self) -> None:

@@ -195,9 +195,8 @@ class IsotropicCurveLaw:
         the boundary. It lets the fabric carry a transverse compression of at most ``~δ`` times its
         tension before it wrinkles (the zone shrinks to nothing as the stretch vanishes, so the
         energy stays C¹ at the slack boundary); ``0`` (default) gives the sharp relaxed energy.
-        Measured: the blend is not convex (a C² blend back to the relaxed energy cannot be), and on the
-        verification wraps it costs Newton iterations (ellipse at 8 mm: 15 sharp vs 72 with ``δ = 0.02``),
-        so it is off by default.
+        The blend is not convex (a C² blend back to the relaxed energy cannot be) and costs Newton
+        iterations on the verification wraps, so it is off by default.
     """
 
     def __init__(

@@ -78,10 +78,8 @@ class SoftTissueContact:
     default_thickness: float = 0.011
 
     #: no contact continuation: the layer is soft compared with the membrane (its stiffness
-    #: ~1e6 Pa/m against the penalty's ~1e9), so the first wrap converges at full stiffness.
-    #: Measured on the 30-week torso (quick setting, uniform belt, held donning): the held settle
-    #: took 13 Newton iterations at once against 28 + 13 + 83 through 1e-2 → 1e-1 → 1, whose last
-    #: jump failed plain Newton and needed the proximal fallback (solve 12 s instead of 27 s).
+    #: ~1e6 Pa/m against the penalty's ~1e9), so the first wrap converges at full stiffness and a
+    #: ramp would only add load steps.
     continuation: ClassVar[tuple[float, ...]] = (1.0,)
 
     def __post_init__(self) -> None:

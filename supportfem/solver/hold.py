@@ -23,13 +23,11 @@ class ColumnHold:
     height ``s_c = Σ_{j∈J_c} w_j (x_j − a_j)·d`` with ``w_j = A_j / Σ_{J_c} A``, held by the energy
     ``½ Σ_c K_c s_c²`` with ``K_c = k_h Σ_{J_c} A`` (``k_h`` [Pa/m] per unit area). The holding force
     ``f_j = −K_c s_c w_j d`` is a *uniform traction* over the column, so the hold is a smooth load,
-    as a hand spread over the band is: holding one node per column instead is a line load along
-    the band's midline, whose contact pressure is a ridge that grows under refinement and that
-    friction locks in when the band is let go (on a cone: peak 568 → 791 → 839 Pa at 10 / 5 /
-    2.5 mm elements against 416 → 412 → 412 Pa with this hold; on the torso at 1 cm every peak of
-    the comparison sat on it, 4.0–5.7 kPa over 1.0–1.7 kPa at the neighbouring nodes). Only the
-    column's mean is held: the band is free to slide around the body, to contract across its
-    width and to tilt.
+    as a hand spread over the band is. Holding one node per column would be a line load along the
+    band's midline, whose contact pressure is a ridge that grows under mesh refinement and that
+    friction locks in when the band is let go; the uniform traction converges under refinement.
+    Only the column's mean is held: the band is free to slide around the body, to contract
+    across its width and to tilt.
 
     The tangent ``Bᵀ diag(K) B`` (``s = B x − a``) is constant (the hold is linear in ``x``): it
     couples the nodes of a column densely and is added to the membrane tangent as one sparse matrix.

@@ -5,9 +5,8 @@
 levels of breadth-first distances (from a pseudo-peripheral node, from each free edge of a strip,
 and along a ring after the first cut — for a closed belt a level is two short columns), every
 subdomain of a depth is split in one vectorised pass at its smallest balanced level, and leaves
-of up to ``leaf`` nodes keep their natural order. Measured on recorded wrap matrices (belt rings,
-37 × 281 nodes at 20k triangles), as a flops proxy Σ (column count of L)²: 0.33 G against MMD's
-0.38 G and METIS's 0.36 G at 20k, 2.76 G against 4.34 G and 2.99 G at 80k.
+of up to ``leaf`` nodes keep their natural order. On belt rings (long, narrow, closed strips)
+these level separators are short, so the factor has little fill.
 """
 
 from __future__ import annotations
