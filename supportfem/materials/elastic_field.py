@@ -198,6 +198,7 @@ class ElasticField:
 
     @property
     def n_coefficients(self) -> int:
+        """Number ``N`` of coefficients ``α`` (the columns of :meth:`basis`; :meth:`roughness_matrix` is (N, N))."""
         return int(self._alpha.size)
 
     def with_coefficients(self, alpha: ArrayLike) -> ElasticField:

@@ -4,7 +4,7 @@ The search works in the *unit box* ``z = (x − lower) / (upper − lower)``; th
 ``D = {z ∈ [0, 1]^d : G z ≤ h}`` with ``G = A_ub · diag(upper − lower)`` and
 ``h = b_ub − A_ub · lower`` (the same set, so feasibility in ``z`` is feasibility in ``x``).
 
-* :meth:`Polytope.centre` — the Chebyshev centre (the centre of the largest inscribed ball, a
+* :attr:`Polytope.centre` — the Chebyshev centre (the centre of the largest inscribed ball, a
   linear program): the interior point every other operation starts from.
 * :meth:`Polytope.uniform` — uniform samples of ``D`` by hit-and-run (64 chains started at the
   centre, random directions, exact chords, a burn-in and thinning).
@@ -46,7 +46,7 @@ class Polytope:
         eye = np.eye(self.dim)
         self.A = np.vstack([self.G, eye, -eye])
         self.b = np.concatenate([self.h, np.ones(self.dim), np.zeros(self.dim)])
-        self._centre, self.radius = self._chebyshev()
+        self.centre, self.radius = self._chebyshev()  # (d,) unit-box coordinates, radius
 
     # -------------------------------------------------------------------------------------- centre
     def _chebyshev(self) -> tuple[FloatArray, float]:
@@ -60,10 +60,6 @@ class Polytope:
                        "the bounds", "an empty or flat feasible set" if res.status in (0, 2) else res.message)
         return np.asarray(res.x[:-1], dtype=float), float(res.x[-1])
 
-    def centre(self) -> FloatArray:
-        """(d,) Chebyshev centre of the polytope (unit-box coordinates)."""
-        return np.array(self._centre, dtype=float)
-
     def violation(self, z: FloatArray) -> FloatArray:
         """(n,) largest ``max(A z − b)`` of each row of ``z`` (n, d) (≤ 0 inside)."""
         zz = np.atleast_2d(np.asarray(z, dtype=float))
@@ -74,7 +70,7 @@ class Polytope:
         """(n, d) approximately uniform points of the polytope (hit-and-run)."""
         d = self.dim
         thin = thin if thin is not None else max(4, 2 * d)
-        z = np.repeat(self._centre[None, :], _CHAINS, axis=0)
+        z = np.repeat(self.centre[None, :], _CHAINS, axis=0)
         out: list[FloatArray] = []
         steps = burn + thin * int(np.ceil(n / _CHAINS))
         for k in range(steps):
@@ -120,7 +116,7 @@ class Polytope:
     def pull_inside(self, z: FloatArray) -> FloatArray:
         """(n, d) points moved toward the centre until inside (points inside are returned unchanged)."""
         zz = np.atleast_2d(np.asarray(z, dtype=float)).copy()
-        c = self._centre
+        c = self.centre
         for i in np.flatnonzero(self.violation(zz) > 0.0):
             step = zz[i] - c
             ad = self.A @ step
