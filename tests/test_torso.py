@@ -95,6 +95,17 @@ def test_landmarks_are_on_the_surface_where_named() -> None:
     assert lm["lateral_waist_right"][0] < lm["iliac_crest_right"][0]  # the waist is narrower
 
 
+
+def test_front_profile_is_deprecated_and_is_the_front_of_the_section() -> None:
+    torso = PregnantTorso(30, resolution=0.01)
+    z = torso.navel_height
+    with pytest.deprecated_call(match="cross_section"):
+        front = torso.front_profile(z)
+    # the navel is a mesh vertex on the anterior midline: the section's front passes through it
+    assert front == pytest.approx(torso.landmarks["navel"][1], abs=1e-12)
+    assert front == pytest.approx(float(torso.cross_section(z, 512)[:, 1].max()), abs=1e-9)
+    assert 0.0 < front - torso.baseline_front(z) <= torso.protrusion  # the bulge, at most its peak
+
 def test_regions() -> None:
     torso = PregnantTorso(34, resolution=0.008)
     v, n = torso.vertices, torso.vertex_normals

@@ -40,6 +40,8 @@ are twice as coarse.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._typing import FloatArray
@@ -200,6 +202,18 @@ class PregnantTorso(TriangulatedBody):
         """y [m] of the anterior midline at height ``z`` without the uterine bulge."""
         zz = check_real(z, "z", low=self._shape.z_bottom, high=self._shape.z_top)
         return float(self._shape.front_y(np.asarray(zz), with_bulge=False))
+
+    def front_profile(self, z: float) -> float:
+        """Deprecated: y [m] of the anterior midline at height ``z`` with the bulge.
+
+        Use the largest ``y`` of :meth:`cross_section` at ``z`` (the same number up to the
+        facets of the mesh), or :meth:`baseline_front` for the front without the bulge. Emits a
+        :class:`DeprecationWarning`; will be removed in a later release.
+        """
+        warnings.warn("PregnantTorso.front_profile is deprecated; read the front of cross_section(z), or "
+                      "baseline_front(z) without the bulge.", DeprecationWarning, stacklevel=2)
+        zz = check_real(z, "z", low=self._shape.z_bottom, high=self._shape.z_top)
+        return float(self._shape.front_y(np.asarray(zz)))
 
     # ---------------------------------------------------------------- postures
     @property
