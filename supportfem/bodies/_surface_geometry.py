@@ -43,8 +43,8 @@ class SurfaceGeometry:
     def degenerate_triangles(self) -> str:
         """``""`` when no triangle is degenerate, else a description of the first one and their number.
 
-        Degenerate: area at most :data:`DEGENERATE_AREA` × :attr:`scale`² (a zero-area sliver
-        has no normal, so the contact geometry is undefined on it).
+        Degenerate: area at most :data:`DEGENERATE_AREA` times the square of :attr:`scale` (such a
+        triangle has no reliable normal, so the contact geometry is undefined on it).
         """
         areas = self.face_areas
         tiny = np.flatnonzero(areas <= DEGENERATE_AREA * self.scale**2)
