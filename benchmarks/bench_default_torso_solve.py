@@ -32,7 +32,7 @@ def run(resolution: float, element_size: float) -> dict[str, float | str]:
     t2, c2 = time.perf_counter(), time.process_time()
     return {"build_s": t1 - t0, "solve_s": t2 - t1, "solve_cpu_s": c2 - c1, "iterations": res.iterations,
             "status": res.status,
-            "final_step": str(res.info["final_step"]), "contact_law": str(res.info["contact_law"]),
+            "final_step": str(res.info.final_step), "contact_law": str(res.info.contact_law),
             "peak_kPa": float(res.pressure_kpa.max())}
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from dataclasses import replace
 
 
 def main() -> None:
@@ -49,7 +50,7 @@ def main() -> None:
                 t0 = time.perf_counter()
                 try:
                     res = sf.solve_wearing(design.pattern, design.fabric, torso, element_size=args.element_size,
-                                           friction=mu, **design.wear_kwargs(torso))
+                                           physics=replace(design.physics(torso), friction=mu))
                     status, its, pmax = res.status, res.iterations, float(res.pressure.max()) / 1e3
                 except ConvergenceError as exc:
                     status, its, pmax = "FAILED", len(exc.residual_history or []), float("nan")

@@ -58,7 +58,7 @@ def compare(duration: float = 1.0, *, scheme: str = "uniform", schemes: tuple[st
             row[f"F_{name}"] = float(r.metrics["support_force_N"][k])
             row[f"p_{name}"] = float(r.metrics["peak_pressure_kPa"][k])
             if name != "quasi-static":
-                row[f"KE_{name}"] = float(r.frames[k].info.get("kinetic_energy", 0.0))
+                row[f"KE_{name}"] = float(r.frames[k].info.kinetic_energy or 0.0)
         rows.append(row)
     summary: dict[str, dict[str, Any]] = {}
     for name in schemes:

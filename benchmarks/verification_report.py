@@ -141,7 +141,7 @@ def strip_round_trip() -> list[tuple[str, str, str, str, float, bool, str]]:
     far = np.c_[pm.points[:, 0] + 1.0, np.zeros(pm.n_nodes), pm.points[:, 1]]
     worst = 0.0
     for eps, force in zip(CURVE.strain[1:], CURVE.force_per_width[1:], strict=True):
-        res = sf.solve_wearing(pm, FABRIC, sf.Cylinder(radius=0.01), friction=0.0, initial_positions=far, rtol=1e-12,
+        res = sf.solve_wearing(pm, FABRIC, sf.Cylinder(radius=0.01), friction=0.0, start=far, rtol=1e-12,
                                load_steps=2,
                                ends=(sf.EndLoad(force * width, (-1, 0, 0)), sf.EndLoad(force * width, (1, 0, 0))))
         worst = max(worst, float(np.max(np.abs((res.element_stretch[:, 0] - 1) / eps - 1))))

@@ -30,7 +30,7 @@ def main(*, element_size: float = 0.025, resolution: float = 0.01, posture: str 
     results, metrics = {}, {}
     for name in schemes:
         d = designs[name]
-        res = sf.solve_wearing(d.pattern, d.fabric, body, element_size=element_size, **d.wear_kwargs(body))
+        res = sf.solve_wearing(d.pattern, d.fabric, body, element_size=element_size, physics=d.physics(body))
         results[name] = res
         metrics[name] = sf.frame_metrics(res, support_mask=support_target_mask(body, res.body_points),
                                          body_load=torso.abdominal_load)

@@ -24,7 +24,7 @@ def main(*, element_size: float = 0.025, resolution: float = 0.01, scheme: str =
     design = default_designs(torso)[scheme]
     body = torso.posed(posture)
     result = sf.solve_wearing(design.pattern, design.fabric, body, element_size=element_size,
-                              **design.wear_kwargs(body))
+                              physics=design.physics(body))
     metrics = sf.frame_metrics(result, support_mask=support_target_mask(body, result.body_points),
                                body_load=torso.abdominal_load)
     return {"result": result, "body": body, "torso": torso, "metrics": metrics, "scheme": scheme,

@@ -74,7 +74,18 @@ from .materials import (
 )
 from .metrics import ComfortParameters, frame_metrics, zone_metrics
 from .motion import MotionResult, solve_motion
-from .solver import Clamp, EndLoad, Inertia, WearingResult, solve_wearing
+from .solver import (
+    Clamp,
+    EndLoad,
+    Inertia,
+    LoadPath,
+    SolveInfo,
+    WearingOptions,
+    WearingPhysics,
+    WearingProblem,
+    WearingResult,
+    solve_wearing,
+)
 
 __all__ = [
     "FABRICS",
@@ -97,6 +108,7 @@ __all__ = [
     "IsotropicCurveLaw",
     "Journal",
     "JournalMismatchError",
+    "LoadPath",
     "ManufacturingLimits",
     "MembraneLaw",
     "MeshReadError",
@@ -112,12 +124,16 @@ __all__ = [
     "PostureState",
     "PregnantTorso",
     "SoftTissueContact",
+    "SolveInfo",
     "SupportFemError",
     "SupportFemWarning",
     "SurfaceQuery",
     "TensileCurve",
     "TriangulatedBody",
     "UnknownNameError",
+    "WearingOptions",
+    "WearingPhysics",
+    "WearingProblem",
     "WearingResult",
     "__version__",
     "fit_closed_form",

@@ -191,13 +191,14 @@ class _Table:
         if v > 0.0:
             m = frame_metrics(result, support_mask=mask, body_load=self.body_load, support_change=v,
                               params=self.params)
-        inc = np.asarray(result.info.get("slip_increment", np.zeros(len(result.slip))))
+        inc = np.asarray(np.zeros(len(result.slip)) if result.info.slip_increment is None
+                         else result.info.slip_increment)
         touching = np.asarray(result.in_contact, dtype=bool)
         row: dict[str, Any] = {
             "frame": frame, "time": t, "phase": phase, "status": result.status,
             "slip_increment_mm": 1e3 * float(np.mean(inc[touching])) if np.any(touching) else 0.0,
-            "slipping_fraction": float(result.info.get("slipping_fraction", 0.0)),
-            "iterations": result.iterations, "bisections": int(result.info.get("bisections", 0)),
+            "slipping_fraction": float(result.info.slipping_fraction or 0.0),
+            "iterations": result.iterations, "bisections": int(result.info.bisections or 0),
             "pressure_gradient_kPa_per_m": m["pressure_gradient_kPa_per_m"],
         }
         for key in METRIC_COLUMNS:
@@ -387,7 +388,7 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     :class:`~supportfem.bodies.PostureSequence`.
 
     The bodies are ``sequence.bodies(torso)`` at ``sequence.times``; the belt height, elastic field
-    and soft-tissue contact come from ``design.wear_kwargs`` on the first posed body, the body load
+    and soft-tissue contact come from ``design.physics`` on the first posed body, the body load
     from ``torso.abdominal_load``, the phases from ``sequence.phase_labels()`` where the sequence
     has them. ``kwargs`` go to :func:`solve_motion` (``element_size``, ``friction``, ``journal``, ...).
     """
@@ -402,7 +403,9 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     if not isinstance(sequence, PostureSequence):
         raise fail("sequence", "a PostureSequence", type(sequence).__name__)
     bodies = list(sequence.bodies(torso))
-    kw: dict[str, Any] = {**design.wear_kwargs(bodies[0]), "body_load": torso.abdominal_load}
+    worn = design.physics(bodies[0])
+    kw: dict[str, Any] = {"height": worn.height, "elastic_field": worn.elastic_field, "contact": worn.contact,
+                          "body_load": torso.abdominal_load}
     labels = getattr(sequence, "phase_labels", None)
     if callable(labels):
         kw["phases"] = labels()

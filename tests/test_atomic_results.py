@@ -50,7 +50,7 @@ def test_an_interrupted_result_or_vtu_save_keeps_the_old_file(tmp_path: Path, mo
     torso = PregnantTorso(30.0, 1.63, 65.0, resolution=0.03)
     d = default_designs(torso)["uniform"]
     body = torso.posed("standing")
-    result = fake_solve(d.pattern, d.fabric, body, element_size=0.04, **d.wear_kwargs(body))
+    result = fake_solve(d.pattern, d.fabric, body, element_size=0.04, **d.physics(body).settings())
     npz = result.save(tmp_path / "state.npz")
     vtu = write_vtu(result.to_meshio(), tmp_path / "state.vtu")
     before = npz.read_bytes(), vtu.read_bytes()

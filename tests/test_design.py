@@ -189,7 +189,7 @@ def test_manufacturing_complexity_gradient_is_seamless(fabric: Fabric, pattern: 
 
 
 # ---------------------------------------------------------------------- design object
-def test_design_closure_field_and_wear_kwargs(fabric: Fabric) -> None:
+def test_design_closure_field_and_physics(fabric: Fabric) -> None:
     pat = BeltPattern.for_body(0.95, prestretch=0.12, closure="hook_and_loop", overlap=0.06, closure_stiffness=2.5)
     d = three_zone_scheme(fabric, pat, 0.12, placement=Placement(clearance=0.03))
     c = 0.5 * pat.loop_length
@@ -204,9 +204,10 @@ def test_design_closure_field_and_wear_kwargs(fabric: Fabric) -> None:
     closure = pm.zone_names.index("closure")
     front_level = float(d.elastic_field.evaluate(pt)[0])
     np.testing.assert_allclose(levels[pm.zones == closure], 2.5 * front_level, rtol=1e-14)
-    kw = d.wear_kwargs({"pubic_symphysis": (0.0, 0.1, 0.8)})
-    assert kw["height"] == pytest.approx(0.8 + 0.03 + 0.5 * pat.front_width, rel=1e-15)
-    assert kw["elastic_field"].evaluate(pt)[0] == pytest.approx(2.5 * front_level, rel=1e-14)
+    kw = d.physics({"pubic_symphysis": (0.0, 0.1, 0.8)})
+    assert kw.height == pytest.approx(0.8 + 0.03 + 0.5 * pat.front_width, rel=1e-15)
+    assert kw.elastic_field is not None
+    assert kw.elastic_field.evaluate(pt)[0] == pytest.approx(2.5 * front_level, rel=1e-14)
 
 
 def test_area_mean_of_uniform_field(pattern: BeltPattern) -> None:

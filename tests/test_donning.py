@@ -74,14 +74,14 @@ def test_held_donning_on_a_cylinder_is_the_frictionless_state() -> None:
     smooth = sf.solve_wearing(band, FABRIC, body, friction=0.0, element_size=0.01, donning="free")
     locked = sf.solve_wearing(band, FABRIC, body, friction=0.3, element_size=0.01, donning="free")
     assert held.converged and smooth.converged and locked.converged
-    assert held.info["donning"] == "held" and smooth.info["donning"] == "free"
+    assert held.info.donning == "held" and smooth.info.donning == "free"
     # the returned state is the solved equilibrium (evaluated before the friction anchors are
     # committed); its residual, with Coulomb's law itself rather than the frozen limits of the last
     # solve, is what the Coulomb fixed point leaves: ≤ coulomb_rtol (1e-6) of the largest limit,
     # which is below the force scale — and rtol plus round-off without friction
-    assert all(res.info["final_step"] == "converged" for res in (held, smooth, locked))
-    assert smooth.info["final_residual"] < 1e-8
-    assert held.info["final_residual"] < 1e-6 and locked.info["final_residual"] < 1e-6
+    assert all(res.info.final_step == "converged" for res in (held, smooth, locked))
+    assert smooth.info.final_residual < 1e-8
+    assert held.info.final_residual < 1e-6 and locked.info.final_residual < 1e-6
     # the settled state is solved to the final tolerance and, on a cylinder, letting go changes
     # nothing: measured 2.5e-11 relative with the column hold (2.4e-5 was recorded here with the
     # old midline hold); the bound leaves room for round-off amplified by the friction solve
@@ -106,7 +106,7 @@ def test_held_donning_on_a_cone_obeys_laplace_across_the_width(h: float) -> None
     body = sf.Cone(radius_bottom=r_mid + 0.2 * tan_beta, radius_top=r_mid - 0.2 * tan_beta, height=0.4)
     band = sf.Band(length=2 * np.pi * r_mid / 1.15, width=0.05)
     res = sf.solve_wearing(band, FABRIC, body, friction=0.3, element_size=h, height=0.2)
-    assert res.converged and res.info["donning"] == "held"
+    assert res.converged and res.info.donning == "held"
     tri, n = res.triangles, len(res.positions)
     hoop = res.element_tension.max(axis=1)
     nodal = np.bincount(tri.ravel(), np.repeat(hoop, 3), n) / np.bincount(tri.ravel(), minlength=n)
@@ -133,7 +133,7 @@ def test_tissue_shear_stiffness_is_the_default_stick_stiffness() -> None:
     res = sf.solve_wearing(band, FABRIC, sf.Cylinder(radius=0.15), friction=0.3, element_size=0.015,
                            contact=tissue)
     assert res.converged
-    assert res.info["tangential_stiffness"] == pytest.approx(tissue.shear_stiffness())
+    assert res.info.tangential_stiffness == pytest.approx(tissue.shear_stiffness())
 
 
 def test_bad_donning_arguments() -> None:

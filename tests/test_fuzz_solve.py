@@ -62,7 +62,7 @@ def _check_result(res: sf.WearingResult, kwargs: dict[str, Any]) -> None:
                   res.element_stretch, res.current_area)
     if res.status == "converged":
         tol = max(kwargs.get("rtol", 1e-10), kwargs.get("accept_rtol", 1e-6), kwargs.get("coulomb_rtol", 1e-6))
-        assert res.info["final_residual"] <= 10.0 * tol, res.info
+        assert res.info.final_residual <= 10.0 * tol, res.info
 
 
 @settings(max_examples=max(5, settings.default.max_examples // 2), deadline=20000)

@@ -219,7 +219,7 @@ def test_pressure_maps_are_png_files(tmp_path: Path, torso: PregnantTorso, desig
 
     d = designs["three_zone"]
     body = torso.posed("standing")
-    result = fake_solve(d.pattern, d.fabric, body, element_size=0.03, **d.wear_kwargs(body))
+    result = fake_solve(d.pattern, d.fabric, body, element_size=0.03, **d.physics(body).settings())
     paths = save_pressure_maps(result, tmp_path / "three_zone", body_points=body.vertices, title="three zone")
     assert [p.name for p in paths] == ["three_zone_pattern.png", "three_zone_body.png"]
     for p in paths:

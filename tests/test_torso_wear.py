@@ -37,7 +37,7 @@ def torso() -> sf.PregnantTorso:
 def _wear(torso: Any, prestretch: float, body: Any = None) -> tuple[sf.WearingResult, Any]:
     design = default_designs(torso, prestretch=prestretch)["uniform"]
     worn = torso if body is None else body
-    res = sf.solve_wearing(design.pattern, design.fabric, worn, element_size=QUICK_H, **design.wear_kwargs(torso))
+    res = sf.solve_wearing(design.pattern, design.fabric, worn, element_size=QUICK_H, physics=design.physics(torso))
     return res, design
 
 
@@ -73,7 +73,7 @@ def test_every_scheme_is_worn_mirror_symmetric(torso: sf.PregnantTorso, scheme: 
     """The zoned and graded schemes are mirror-symmetric designs (``test_design``): so is their
     pressure (measured ≤ 1.9e-9 relative on ``--quick``)."""
     design = default_designs(torso, prestretch=0.15)[scheme]
-    res = sf.solve_wearing(design.pattern, design.fabric, torso, element_size=QUICK_H, **design.wear_kwargs(torso))
+    res = sf.solve_wearing(design.pattern, design.fabric, torso, element_size=QUICK_H, physics=design.physics(torso))
     _assert_mirror_symmetric(res, design)
 
 
@@ -86,8 +86,8 @@ def test_every_scheme_is_worn_mirror_symmetric_at_the_default_setting() -> None:
     radius of h/2; with h/4 all four are symmetric to ≤ 4.9e-10 of the peak pressure."""
     body = sf.PregnantTorso(gestational_week=30, height=1.63, mass=65, resolution=0.005)
     for scheme, design in default_designs(body, prestretch=0.15).items():
-        res = sf.solve_wearing(design.pattern, design.fabric, body, element_size=0.015, **design.wear_kwargs(body))
-        assert res.info["final_step"] == "converged", scheme
+        res = sf.solve_wearing(design.pattern, design.fabric, body, element_size=0.015, physics=design.physics(body))
+        assert res.info.final_step == "converged", scheme
         _assert_mirror_symmetric(res, design)
 
 

@@ -91,28 +91,28 @@ def test_solve_without_contact_uses_the_body_tissue() -> None:
     soft = _cylinder_mesh(tissue_thickness=np.full(bare.n_vertices, 0.01))
     kw: dict[str, Any] = {"element_size": 0.02, "friction": 0.0}
     by_default = sf.solve_wearing(band, FABRIC, soft, **kw)
-    assert by_default.converged and by_default.info["contact_law"] == "SoftTissueContact"
+    assert by_default.converged and by_default.info.contact_law == "SoftTissueContact"
     _same_solve(by_default, sf.solve_wearing(band, FABRIC, soft, contact=sf.SoftTissueContact(), **kw))
     assert by_default.indentation.max() > 1e-4  # sinks into the 10 mm layer (a penalty: micrometres)
     rigid = sf.solve_wearing(band, FABRIC, sf.Cylinder(radius=0.15), **kw)
-    assert rigid.info["contact_law"] == "PenaltyContact"
+    assert rigid.info.contact_law == "PenaltyContact"
     h, y = kw["element_size"], float(FABRIC.law.reference_modulus)
     _same_solve(rigid, sf.solve_wearing(band, FABRIC, sf.Cylinder(radius=0.15),
                                         contact=PenaltyContact(100.0 * y / h**2, onset=1e-4 * h), **kw))
     assert rigid.indentation.max() < 1e-5
 
 
-def test_design_wear_kwargs_take_the_body_tissue() -> None:
+def test_design_physics_take_the_body_tissue() -> None:
     torso = sf.PregnantTorso(30, 1.63, 65, resolution=0.02)
     design = default_designs(torso)["uniform"]
-    assert design.wear_kwargs(torso)["contact"] == torso.tissue
+    assert design.physics(torso).contact == torso.tissue
     bare = _cylinder_mesh(landmarks={"pubic_symphysis": (0.0, 0.15, -0.1)})
     firm = sf.SoftTissueContact(modulus=30e3)
     custom = _cylinder_mesh(landmarks={"pubic_symphysis": (0.0, 0.15, -0.1)},
                             tissue_thickness=np.full(bare.n_vertices, 0.01), tissue=firm)
-    assert design.wear_kwargs(custom)["contact"] is firm
-    assert design.wear_kwargs(bare)["contact"] == sf.SoftTissueContact()  # worn on a person
-    assert design.wear_kwargs(custom, tissue=sf.SoftTissueContact())["contact"] == sf.SoftTissueContact()
+    assert design.physics(custom).contact is firm
+    assert design.physics(bare).contact == sf.SoftTissueContact()  # worn on a person
+    assert design.physics(custom, tissue=sf.SoftTissueContact()).contact == sf.SoftTissueContact()
 
 
 # -- the item-3 program, at the quick torso resolution --------------------------------------------------
@@ -132,8 +132,8 @@ def item3() -> tuple[sf.PregnantTorso, Any, sf.WearingResult]:
 def test_item3_program_converges_by_default(item3: tuple[sf.PregnantTorso, Any, sf.WearingResult]) -> None:
     torso, body, res = item3
     assert res.converged
-    assert res.info["contact_law"] == "SoftTissueContact"
-    assert res.info["final_residual"] <= 1e-6  # accept_rtol: the residual the result claims
+    assert res.info.contact_law == "SoftTissueContact"
+    assert res.info.final_residual <= 1e-6  # accept_rtol: the residual the result claims
     assert 0.5e3 < float(res.pressure.max()) < 10e3  # [Pa]: a belt's range
     # support metrics from the result alone, equal to the mask computed from the body
     mask = support_target_mask(body, res.body_points)

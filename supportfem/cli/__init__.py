@@ -269,7 +269,7 @@ def _wear(args: argparse.Namespace) -> int:
     design = designs[args.scheme]
     body = torso.posed(args.posture)
     print(f"solving {args.scheme} on {torso!r}, {args.posture} ...", file=sys.stderr, flush=True)
-    kw: dict[str, Any] = {"element_size": s["element_size"], **design.wear_kwargs(body)}
+    kw: dict[str, Any] = {"element_size": s["element_size"], **design.physics(body).settings()}
     if args.friction is not None:
         kw["friction"] = args.friction
     show = not args.no_progress and sys.stderr.isatty()

@@ -182,7 +182,7 @@ def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
     for posture in objective.postures:
         body = torso.posed(posture)
         r = solve_wearing(design.pattern, design.fabric, body, element_size=objective.element_size,
-                          **design.wear_kwargs(body))
+                          physics=design.physics(body))
         save_pressure_maps(r, out / f"best_{posture}", body_points=body.vertices, title=f"best design, {posture}")
         n += 2
     return n

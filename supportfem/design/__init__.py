@@ -6,6 +6,8 @@
 * :mod:`~supportfem.design.placement` — :class:`Placement` (where on the body the belt line sits);
 * :mod:`~supportfem.design.belt_design` — :class:`BeltDesign` (pattern + fabric + elastic field +
   placement + pre-stretch);
+* :mod:`~supportfem.design.wearing` — :class:`WearingPhysics` (how a belt is worn: friction, height,
+  elastic field, contact, end conditions :class:`EndLoad` / :class:`Clamp`, donning);
 * :mod:`~supportfem.design.schemes` — the four reference schemes (:func:`reference_schemes`);
 * :mod:`~supportfem.design.limits` — :class:`ManufacturingLimits`, :func:`manufacturing_complexity`.
 
@@ -28,15 +30,20 @@ from .schemes import (
     three_zone_scheme,
     uniform_scheme,
 )
+from .wearing import Clamp, Donning, EndLoad, WearingPhysics
 
 __all__ = [
     "SCHEME_NAMES",
     "Band",
     "BeltDesign",
     "BeltPattern",
+    "Clamp",
+    "Donning",
+    "EndLoad",
     "ManufacturingLimits",
     "PatternMesh",
     "Placement",
+    "WearingPhysics",
     "area_mean",
     "control_nodes",
     "field_width",

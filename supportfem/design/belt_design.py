@@ -9,6 +9,7 @@ manufactured.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,6 +24,7 @@ from ..materials.tissue import SoftTissueContact
 from .mesh import PatternMesh
 from .pattern import BeltPattern
 from .placement import Placement
+from .wearing import WearingPhysics
 
 __all__ = ["BeltDesign", "area_mean"]
 
@@ -121,13 +123,12 @@ class BeltDesign:
         """Height [m] of the pattern's ``v = 0`` line on a body (:meth:`Placement.belt_height`)."""
         return self.placement.belt_height(landmarks, self.pattern)
 
-    def wear_kwargs(self, landmarks: Any, *, tissue: SoftTissueContact | None = None) -> dict[str, Any]:
-        """Keyword arguments for ``solve_wearing(design.pattern, design.fabric, body, **kwargs)``.
+    def physics(self, landmarks: Any, *, tissue: SoftTissueContact | None = None) -> WearingPhysics:
+        """How this design is worn on a body: :class:`~supportfem.design.wearing.WearingPhysics` with
+        the belt height from the landmarks, the solver's elastic field and the soft-tissue contact law.
 
-        The belt height from the landmarks, the elastic field, and the soft-tissue law as the contact
-        law: ``tissue`` if given, else the body's own (``landmarks.tissue``, what
-        :func:`~supportfem.solve_wearing` uses by default — a
-        :class:`~supportfem.bodies.torso.PregnantTorso` has
+        The contact law is ``tissue`` if given, else the body's own (``landmarks.tissue``, what the
+        solver uses by default — a :class:`~supportfem.bodies.torso.PregnantTorso` has
         :class:`~supportfem.materials.tissue.SoftTissueContact` with its documented parameters),
         else, for a body that does not say what it is made of, that same default law (a belt is worn
         on a person). Its shear stiffness becomes the friction's stick stiffness.
@@ -137,4 +138,14 @@ class BeltDesign:
         law = tissue if tissue is not None else body_tissue(landmarks)
         if law is None:
             law = SoftTissueContact()
-        return {"height": self.belt_height(landmarks), "elastic_field": self.solver_field, "contact": law}
+        return WearingPhysics(height=self.belt_height(landmarks), elastic_field=self.solver_field, contact=law)
+
+    def wear_kwargs(self, landmarks: Any, *, tissue: SoftTissueContact | None = None) -> dict[str, Any]:
+        """Deprecated: ``solve_wearing(..., physics=design.physics(landmarks))``.
+
+        The ``height``, ``elastic_field`` and ``contact`` of :meth:`physics` as keywords.
+        """
+        warnings.warn("BeltDesign.wear_kwargs is deprecated: use physics=design.physics(landmarks)",
+                      DeprecationWarning, stacklevel=2)
+        p = self.physics(landmarks, tissue=tissue)
+        return {"height": p.height, "elastic_field": p.elastic_field, "contact": p.contact}

@@ -212,7 +212,7 @@ def resolve_support_mask(result: WearingResult, support_mask: ArrayLike | str | 
     carried = getattr(result, "node_regions", None) or {}
     if support_mask in carried:
         return as_mask(carried[support_mask], f"node_regions[{support_mask!r}]", n)
-    info: Mapping[str, Any] = result.info
+    info: Mapping[str, Any] = result.info.extra
     node_regions = info.get("node_regions", {})
     if support_mask in node_regions:
         raw = np.asarray(node_regions[support_mask])

@@ -130,7 +130,7 @@ class DesignSolver:
                                  placement=Placement(clearance=settings.clearance))[settings.scheme]
         body = torso.posed(settings.posture)
         result = solve_wearing(design.pattern, design.fabric, body, element_size=h, progress=progress,
-                               **design.wear_kwargs(body))
+                               physics=design.physics(body))
         metrics = frame_metrics(result, support_mask=support_target_mask(body, result.body_points),
                                 body_load=torso.abdominal_load)
         sol = Solution(settings, result, body, metrics, time.perf_counter() - t0,

@@ -1,5 +1,11 @@
-"""Assembly, contact and Newton solvers for worn belts."""
+"""Assembly, contact and Newton solvers for worn belts.
 
+:class:`WearingProblem` is a worn belt set up once (physics, load path, options) and solved, moved
+to a new body and solved again; :func:`solve_wearing` is its one-call form; :class:`MotionState`
+carries a solved problem through the frames of a moving body.
+"""
+
+from ..design.wearing import Clamp, Donning, EndLoad, WearingPhysics
 from ..materials.default_contact import default_contact
 from .contact import NodalContact
 from .inertia import Inertia
@@ -7,22 +13,32 @@ from .kernel import MembraneKernel
 from .linsolve import LINEAR_SOLVERS, get_linear_solver, pardiso_available
 from .motion import MotionOptions, MotionState
 from .newton import NewtonOptions, NewtonOutcome, newton
+from .options import LoadPath, WearingOptions
 from .placement import place_on_body, section_hull
-from .result import WearingResult
-from .wearing import Clamp, EndLoad, solve_wearing
+from .problem import WearingProblem
+from .result import SolveInfo, WearingResult, WearingStatus
+from .wearing import WearSettings, solve_wearing
 
 __all__ = [
     "LINEAR_SOLVERS",
     "Clamp",
+    "Donning",
     "EndLoad",
     "Inertia",
+    "LoadPath",
     "MembraneKernel",
     "MotionOptions",
     "MotionState",
     "NewtonOptions",
     "NewtonOutcome",
     "NodalContact",
+    "SolveInfo",
+    "WearSettings",
+    "WearingOptions",
+    "WearingPhysics",
+    "WearingProblem",
     "WearingResult",
+    "WearingStatus",
     "default_contact",
     "get_linear_solver",
     "newton",

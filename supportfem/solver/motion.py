@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -48,19 +48,23 @@ from .._validation import check_positive, check_real, fail
 from ..bodies.triangulated import TriangulatedBody
 from ..design.mesh import Band, PatternMesh
 from ..errors import ConvergenceError
-from ..materials.contact_law import NormalContactLaw
-from ..materials.default_contact import default_contact
 from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
 from .contact import ContactEvaluation, NodalContact
+from .discrete import PatternLike, pattern_mesh
 from .inertia import Inertia, InertialStep, kinetic_energy
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .motion_options import MotionOptions
 from .newton import NewtonOptions, NewtonOutcome, newton
-from .result import WearingResult
-from .steps import WearingProblem, coulomb_fixed_point
-from .wearing import ElasticFieldLike, PatternLike, element_levels, pattern_mesh, solve_wearing
+from .options import PREDICTOR_DEPTH, TRUST_RADIUS
+from .problem import WearingProblem, worn_result
+from .result import SolveInfo, WearingResult, WearingStatus
+from .steps import LoadStepEnergy, coulomb_fixed_point
+from .wearing import WearSettings, split_settings
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["MotionOptions", "MotionState", "material_coordinates", "material_points"]
 
@@ -80,39 +84,43 @@ def _check_body(body: Any, reference: TriangulatedBody, name: str) -> Triangulat
 class MotionState:
     """The state of a worn belt between two frames of a moving body (see the module docstring).
 
-    Build it with :meth:`don`; :meth:`advance` solves the next frame and returns its
-    :class:`~supportfem.solver.result.WearingResult`. Attributes: ``body`` (the current body),
-    ``time`` [s], ``positions`` (n, 3) [m], ``slip_total`` (n,) [m] since donning, ``frame`` (the
-    index of the current frame, 0 = donned).
+    Build it with :meth:`don` (or from a solved :class:`~.problem.WearingProblem` on a
+    :class:`TriangulatedBody`); :meth:`advance` solves the next frame and returns its
+    :class:`~supportfem.solver.result.WearingResult`. Attributes: ``problem`` (the donned problem),
+    ``body`` (the current body), ``time`` [s], ``positions`` (n, 3) [m], ``slip_total`` (n,) [m]
+    since donning, ``frame`` (the index of the current frame, 0 = donned).
     """
 
-    def __init__(self, donned: WearingResult, pattern: PatternMesh, fabric: Fabric, body: TriangulatedBody,
-                 law: NormalContactLaw, level: FloatArray | None, *, time: float = 0.0,
-                 options: MotionOptions | None = None, inertia: Inertia | None = None) -> None:
+    def __init__(self, problem: WearingProblem, *, time: float = 0.0, options: MotionOptions | None = None,
+                 inertia: Inertia | None = None) -> None:
+        if not isinstance(problem, WearingProblem) or problem.result is None:
+            raise fail("problem", "a solved WearingProblem", type(problem).__name__)
+        donned = problem.result
         self.options = MotionOptions() if options is None else options
         if inertia is not None and not isinstance(inertia, Inertia):
             raise fail("inertia", "an Inertia or None", type(inertia).__name__)
         self.inertia = inertia
-        info = donned.info
-        self.mu = float(info["friction"])
-        self.h = float(info["element_size"])
-        self.kernel = MembraneKernel(pattern, fabric.law, level)
-        self.pattern = pattern
-        self.fabric = fabric
+        self.problem_setup = problem
+        self.mu = problem.friction
+        self.h = problem.element_size
+        self.pattern = pattern = problem.pattern
+        self.fabric = fabric = problem.fabric
+        self.kernel = MembraneKernel(pattern, fabric.law, problem.kernel.level)
         n = self.kernel.n_nodes
-        if donned.positions.shape != (n, 3):
-            raise fail("donned", f"a result on the same pattern ({n} nodes)", donned.positions.shape)
-        modulus = float(fabric.law.reference_modulus)
-        self.contact = NodalContact(body, law, self.kernel.node_area, friction=self.mu,
-                                    tangential_stiffness=float(info["tangential_stiffness"]),
-                                    predictor_depth=1e-3 * self.h)
-        f_ext = np.zeros(3 * n) if donned.external_force is None else donned.external_force.ravel().copy()
-        self.problem = WearingProblem(self.kernel, self.contact, f_ext, 1e-9 * modulus * self.h)
+        body = problem.body
+        if not isinstance(body, TriangulatedBody):
+            raise fail("problem", "a problem on a TriangulatedBody", type(body).__name__)
+        self.contact = NodalContact(body, problem.law,
+                                    self.kernel.node_area, friction=self.mu,
+                                    tangential_stiffness=problem.tangential_stiffness,
+                                    predictor_depth=PREDICTOR_DEPTH * self.h)
+        f_ext = np.zeros(3 * n) if problem.external_force is None else problem.external_force.ravel().copy()
+        self.problem = LoadStepEnergy(self.kernel, self.contact, f_ext, problem.floor)
         self.mass = np.repeat(self.kernel.node_area, 3)
         self.free = np.ones(3 * n, dtype=bool)
-        self.solve = get_linear_solver(str(info["linear_solver"]))
-        self.drift_limit = float(info["drift_limit"])
-        self.body = body
+        self.solve = get_linear_solver(problem.options.linear_solver)
+        self.drift_limit = problem.drift_limit
+        self.body: TriangulatedBody = body
         self.time = float(time)
         self.frame = 0
         self.positions = np.array(donned.positions, dtype=float)
@@ -127,7 +135,7 @@ class MotionState:
         self._newton_skip = 0
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
-        anchor = self.positions.copy() if donned.friction_anchors is None else np.array(donned.friction_anchors)
+        anchor = self.positions.copy() if problem.friction_anchors is None else np.array(problem.friction_anchors)
         s, ratio, touching = self._trial(self.positions, anchor, ev)
         full = inverse_saturation(ratio, self.contact.smoothing)
         scale = np.where(ratio > 0.0, full / np.where(ratio > 0.0, ratio, 1.0), 1.0)
@@ -143,45 +151,46 @@ class MotionState:
         fabric: Fabric,
         body: TriangulatedBody,
         *,
-        friction: float | None = None,
         element_size: float = 0.01,
-        height: float = 0.0,
-        elastic_field: ElasticFieldLike | None = None,
-        contact: NormalContactLaw | None = None,
         time: float = 0.0,
         options: MotionOptions | None = None,
         inertia: Inertia | None = None,
-        **wear_options: Any,
+        **settings: Unpack[WearSettings],
     ) -> tuple[MotionState, WearingResult]:
-        """Don the belt on ``body`` with :func:`solve_wearing` and return ``(state, donned result)``.
+        """Don the belt on ``body`` (a :class:`~.problem.WearingProblem` solved from the placement) and
+        return ``(state, donned result)``.
 
-        The arguments are those of :func:`solve_wearing` (``wear_options``: any other keyword of
-        it except ``initial_state``, ``tangential_stiffness`` and ``ends``); the donned result is
-        the one ``solve_wearing`` returns for them. ``inertia``: the frames after donning are
-        dynamic (:class:`~.inertia.Inertia`, starting at rest from the donned state), else quasi-static.
+        ``settings`` are those of :func:`~.wearing.solve_wearing` except ``initial_state``,
+        ``initial_positions``, ``tangential_stiffness`` and ``ends``; the donned result is the one
+        ``solve_wearing`` returns for them. ``options``: the frames' settings (default: the
+        settings' ``rtol``, ``accept_rtol``, ``max_iterations``, ``coulomb_rtol``, ``max_bisections``,
+        ``trust_radius`` and ``slide_fraction``, else :class:`MotionOptions`' defaults).
+        ``inertia``: the frames after donning are dynamic (:class:`~.inertia.Inertia`, starting at
+        rest from the donned state), else quasi-static.
         """
         if not isinstance(body, TriangulatedBody):
             raise fail("body", "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
         if not isinstance(fabric, Fabric):
             raise fail("fabric", "a supportfem Fabric", type(fabric).__name__)
-        for key in ("initial_state", "tangential_stiffness", "ends"):
-            if wear_options.get(key) is not None:
+        loose: dict[str, Any] = dict(settings)
+        for key in ("initial_state", "initial_positions", "tangential_stiffness", "ends"):
+            if loose.get(key) is not None:
                 raise fail(key, "None for a motion (closed bands on the body's own stick stiffness)",
-                           type(wear_options[key]).__name__)
+                           type(loose[key]).__name__)
+            loose.pop(key, None)
         h = check_positive(element_size, "element_size")
         pattern = pattern_mesh(band, h)
         if not pattern.closed:
             raise fail("band", "a closed band (a motion has no end conditions)", type(pattern).__name__)
-        law = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus)) \
-            if contact is None else contact
-        donned = solve_wearing(pattern, fabric, body, friction=friction, element_size=h, height=height,
-                               elastic_field=elastic_field, contact=law, **wear_options)
-        level = element_levels(pattern, elastic_field)
+        physics, load_path, wear = split_settings(loose)
+        problem = WearingProblem(pattern, fabric, body, physics=physics, element_size=h, load_path=load_path,
+                                 options=wear)
+        donned = problem.solve()
         if options is None:
             keys = ("rtol", "accept_rtol", "max_iterations", "coulomb_rtol", "max_bisections", "trust_radius",
                     "slide_fraction")
-            options = MotionOptions(**{k: wear_options[k] for k in keys if wear_options.get(k) is not None})
-        return cls(donned, pattern, fabric, body, law, level, time=time, options=options, inertia=inertia), donned
+            options = MotionOptions(**{k: loose[k] for k in keys if loose.get(k) is not None})
+        return cls(problem, time=time, options=options, inertia=inertia), donned
 
     # ------------------------------------------------------------------ friction bookkeeping
     def _trial(self, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation
@@ -265,7 +274,7 @@ class MotionState:
     # ------------------------------------------------------------------ stepping
     def _opts(self) -> NewtonOptions:
         o = self.options
-        trust = 0.25 * self.h if o.trust_radius is None else o.trust_radius
+        trust = TRUST_RADIUS * self.h if o.trust_radius is None else o.trust_radius
         return NewtonOptions(rtol=o.rtol, max_iterations=o.max_iterations, accept_rtol=o.accept_rtol,
                              line_search="residual" if self.mu > 0 else "energy", predictor=False,
                              max_step=trust if self.mu > 0 and np.isfinite(trust) else None)
@@ -367,7 +376,7 @@ class MotionState:
         done, queue, bisections = 0.0, [1.0], 0
         iterations, history = 0, []
         slip = np.zeros(len(self.positions))
-        status = "converged"
+        status: WearingStatus = "converged"
         ev: ContactEvaluation | None = None
         previous = self.body
         while queue:
@@ -419,25 +428,12 @@ class MotionState:
             extra["kinetic_energy"] = kinetic_energy(self.inertial_mass, self.velocity.ravel())
         return self._result(ev, status, iterations, history, extra)
 
-    def _result(self, ev: ContactEvaluation, status: str, iterations: int, history: Sequence[float],
+    def _result(self, ev: ContactEvaluation, status: WearingStatus, iterations: int, history: Sequence[float],
                 extra: dict[str, Any]) -> WearingResult:
-        xs = self.positions
-        kernel = self.kernel
-        cur_area = kernel.current_node_area(xs)
-        pressure = np.where(cur_area > 0, ev.normal_force / cur_area, 0.0)
         if status == "converged" and not np.any(ev.normal_force > 0.0):
             status = "no contact"
-        lam, tension, state = kernel.principal_response(xs)
-        pattern = self.pattern
-        return WearingResult(
-            status=status, iterations=iterations, pattern_coords=pattern.points, positions=xs.copy(),
-            triangles=pattern.triangles, pressure=pressure,
-            contact_force=ev.normal_force[:, None] * ev.query.normal + ev.friction_force,
-            normals=ev.query.normal.copy(), gap=ev.query.gap.copy(), in_contact=ev.normal_force > 0.0,
-            current_area=cur_area, reference_area=kernel.node_area.copy(), slip=self.slip_total.copy(),
-            body_points=ev.query.closest.copy(), element_state=state, element_stretch=lam,
-            element_tension=tension, element_zones=pattern.zones.copy(),
-            external_force=self.problem.f_ext.reshape(-1, 3).copy(), friction_anchors=self.friction_anchors,
-            zone_names=tuple(pattern.zone_names), residual_history=list(history), load_steps=1,
-            info={"friction": self.mu, "element_size": self.h, "drift_limit": self.drift_limit, **extra},
-        )
+        info = SolveInfo(friction=self.mu, element_size=self.h, drift_limit=self.drift_limit, **extra)
+        return worn_result(self.kernel, self.pattern, self.positions, ev, status=status, iterations=iterations,
+                           history=list(history), load_steps=1, slip=self.slip_total.copy(),
+                           external_force=self.problem.f_ext.reshape(-1, 3).copy(),
+                           friction_anchors=self.friction_anchors, info=info)

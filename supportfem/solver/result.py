@@ -1,19 +1,142 @@
-"""The solved state of a worn belt."""
+"""The solved state of a worn belt (:class:`WearingResult`) and how it was solved (:class:`SolveInfo`)."""
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import numpy as np
 
 from .._typing import BoolArray, FloatArray, IntArray
 
-__all__ = ["STATUSES", "WearingResult"]
+__all__ = ["STATUSES", "FinalStep", "SolveInfo", "WearingResult", "WearingStatus"]
+
+#: the outcome of a solve: an equilibrium in contact, one that never touches the body, or none
+#: (the belt slides along the body)
+WearingStatus = Literal["converged", "no contact", "sliding"]
+STATUSES: tuple[WearingStatus, ...] = ("converged", "no contact", "sliding")
+
+#: how the last load step of a solve ended: at ``rtol``, at the fallback ``accept_rtol``, or the
+#: status when the solve did not end converged
+FinalStep = Literal["converged", "converged to accept_rtol", "no contact", "sliding"]
 
 
-STATUSES = ("converged", "no contact", "sliding")
+@dataclass(frozen=True)
+class SolveInfo:
+    """How a :class:`WearingResult` was solved; every field ``None`` where a solve does not set it.
+
+    Attributes
+    ----------
+    friction
+        Coulomb coefficient μ used (dimensionless).
+    element_size
+        Element size ``h`` [m] of the pattern mesh.
+    height
+        Height [m] of the pattern's ``v = 0`` line on the body.
+    penalty_stiffness
+        ``100 Y / h²`` [Pa/m]: the rigid default's penalty, the donning hold's and the stick fallback's.
+    tangential_stiffness
+        Stick stiffness ``k_t`` [Pa/m] of the friction law.
+    contact_law
+        Class name of the normal contact law.
+    linear_solver
+        Name of the sparse linear solver.
+    drift_limit
+        Mean tangential drift [m] beyond which the belt counts as sliding.
+    donning
+        ``"held"`` or ``"free"``: how the band was put on.
+    settle_residual
+        max |r| [N] of the settled (donned) state, friction's reference (NaN unless held).
+    final_residual
+        max |r| of the returned state relative to the force scale, with Coulomb's law itself
+        (≤ ``rtol`` + round-off, or ``accept_rtol``; with friction also ≤ ``coulomb_rtol`` of the limits).
+    final_step
+        How the last load step ended (:data:`FinalStep`).
+    time, frame, bisections
+        A motion frame: its time [s], index (0 = donned) and how often its body motion was halved.
+    slip_increment
+        A motion frame: (n,) slip [m] of each node relative to the body in this frame.
+    slipping_fraction
+        A motion frame: fraction of the contact nodes that slipped more than the slip tolerance.
+    kinetic_energy
+        A dynamic motion frame: ``½ vᵀ M v`` [J] of the belt.
+    extra
+        Anything else a caller attached (e.g. the region convention of
+        :func:`~supportfem.metrics.support.resolve_support_mask`: ``node_regions``, ``body_regions``,
+        ``closest_body_vertex``).
+
+    ``info["key"]`` still reads a field, with a :class:`DeprecationWarning` (use the attribute);
+    keys of ``extra`` read without one.
+    """
+
+    friction: float | None = None
+    element_size: float | None = None
+    height: float | None = None
+    penalty_stiffness: float | None = None
+    tangential_stiffness: float | None = None
+    contact_law: str | None = None
+    linear_solver: str | None = None
+    drift_limit: float | None = None
+    donning: Literal["held", "free"] | None = None
+    settle_residual: float | None = None
+    final_residual: float | None = None
+    final_step: FinalStep | None = None
+    time: float | None = None
+    frame: int | None = None
+    bisections: int | None = None
+    slip_increment: list[float] | None = None
+    slipping_fraction: float | None = None
+    kinetic_energy: float | None = None
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> SolveInfo:
+        """The record of a flat mapping (a saved ``info_json``, an old ``info`` dict): known keys
+        become fields, the others go to ``extra``."""
+        names = {f.name for f in fields(cls)} - {"extra"}
+        known = {k: v for k, v in data.items() if k in names}
+        extra = dict(data.get("extra", {})) if isinstance(data.get("extra"), Mapping) else {}
+        extra.update({k: v for k, v in data.items() if k not in names and k != "extra"})
+        return cls(**known, extra=extra)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The flat mapping :meth:`from_mapping` reads: the fields that are set, then ``extra``."""
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "extra"}
+        return {**{k: v for k, v in out.items() if v is not None}, **self.extra}
+
+    def _lookup(self, key: str) -> Any:
+        if key in self.extra:
+            return self.extra[key]
+        if key != "extra" and key in {f.name for f in fields(self)}:
+            value = getattr(self, key)
+            if value is not None:
+                warnings.warn(f"result.info[{key!r}] is deprecated: use result.info.{key}", DeprecationWarning,
+                              stacklevel=3)
+                return value
+        raise KeyError(key)
+
+    def __getitem__(self, key: str) -> Any:
+        return self._lookup(key)
+
+    def get(self, key: str, default: Any = None) -> Any:
+        """``info[key]`` or ``default`` (deprecated for the fields, as ``info[key]``)."""
+        try:
+            return self._lookup(key)
+        except KeyError:
+            return default
+
+    def __contains__(self, key: object) -> bool:
+        return isinstance(key, str) and key in self.to_dict()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.to_dict())
+
+    def keys(self) -> list[str]:
+        """The keys of :meth:`to_dict`."""
+        return list(self.to_dict())
 
 
 @dataclass
@@ -70,6 +193,10 @@ class WearingResult:
         donning. ``None`` for result files saved without it.
     residual_history
         Residual norms [N], one per Newton iteration.
+    load_steps
+        Load steps solved.
+    info
+        How it was solved (:class:`SolveInfo`; a plain mapping given here is converted).
     node_regions
         ``{region: (n,) bool}``: which belt nodes lie on each named region of the body (a node is
         in a region when the body vertex nearest its closest body point ``body_points`` is;
@@ -78,7 +205,7 @@ class WearingResult:
         looked up here.
     """
 
-    status: str
+    status: WearingStatus
     iterations: int
     pattern_coords: FloatArray
     positions: FloatArray
@@ -103,8 +230,17 @@ class WearingResult:
     zone_names: tuple[str, ...] = ("band",)
     residual_history: list[float] = field(default_factory=list)
     load_steps: int = 0
-    info: dict[str, Any] = field(default_factory=dict)
+    info: SolveInfo = field(default_factory=SolveInfo)
     node_regions: dict[str, BoolArray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        info: object = self.info
+        if isinstance(info, Mapping):  # a plain mapping (older callers): known keys become fields
+            self.info = SolveInfo.from_mapping(info)
+        elif not isinstance(info, SolveInfo):
+            from .._validation import fail
+
+            raise fail("info", "a SolveInfo", type(info).__name__)
 
     @property
     def converged(self) -> bool:
@@ -149,7 +285,7 @@ class WearingResult:
             if f.name == "info":
                 import json
 
-                arrays["info_json"] = np.array(json.dumps(value, default=float))
+                arrays["info_json"] = np.array(json.dumps(value.to_dict(), default=float))
             elif f.name == "zone_names":
                 arrays[f.name] = np.array(list(value), dtype=str)
             elif f.name == "node_regions":
@@ -181,14 +317,15 @@ class WearingResult:
         kwargs: dict[str, Any] = {}
         for f in fields(cls):
             if f.name == "info":
-                kwargs["info"] = json.loads(str(data["info_json"])) if "info_json" in data else {}
+                stored = json.loads(str(data["info_json"])) if "info_json" in data else {}
+                kwargs["info"] = SolveInfo.from_mapping(stored if isinstance(stored, dict) else {})
             elif f.name == "zone_names":
                 kwargs[f.name] = tuple(str(s) for s in data[f.name])
             elif f.name == "node_regions":
                 names = [str(s) for s in data["node_region_names"]] if "node_region_names" in data else []
                 kwargs[f.name] = {name: np.array(data[f"node_region_{k}"], dtype=bool) for k, name in enumerate(names)}
             elif f.name in ("status",):
-                kwargs[f.name] = str(data[f.name])
+                kwargs[f.name] = cast(WearingStatus, str(data[f.name]))
             elif f.name in ("iterations", "load_steps"):
                 kwargs[f.name] = int(data[f.name])
             elif f.name == "residual_history":

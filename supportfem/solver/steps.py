@@ -1,6 +1,6 @@
 """One load step of a worn belt: the nonlinear problem and its frictional solve.
 
-:class:`WearingProblem` is membrane + contact (+ the donning hold) − external work as a
+:class:`LoadStepEnergy` is membrane + contact (+ the donning hold) − external work as a
 :class:`~supportfem.solver.newton.NonlinearProblem`; :func:`coulomb_fixed_point` solves a load step
 with Coulomb friction as a fixed point of frozen-limit (Tresca) energy minimisations, and
 :func:`newton_or_proximal` is Newton with the proximal continuation as its fallback.
@@ -25,11 +25,11 @@ from .kernel import MembraneKernel
 from .linsolve import LinearSolver
 from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 
-__all__ = ["WearingProblem", "coulomb_fixed_point", "newton_or_proximal"]
+__all__ = ["LoadStepEnergy", "coulomb_fixed_point", "newton_or_proximal"]
 
 
 
-class WearingProblem:
+class LoadStepEnergy:
     """Membrane + contact (+ donning hold) − external work, as a :class:`~.newton.NonlinearProblem`.
 
     ``inertia``, when set, adds the incremental potential of an implicit time step
@@ -86,7 +86,7 @@ def _which_part(
     m_energy: float, m_residual: FloatArray, m_tangent: sp.csr_matrix | None, c: ContactEvaluation,
     f_ext: FloatArray,
 ) -> NonFiniteError:
-    """The error naming the first non-finite part of a :class:`WearingProblem` evaluation."""
+    """The error naming the first non-finite part of a :class:`LoadStepEnergy` evaluation."""
     what, quantity = "the donning hold's forces", "hold force"
     if not np.isfinite(m_energy):
         what, quantity = f"the membrane energy ({m_energy})", "membrane energy"
@@ -120,7 +120,7 @@ def _which_part(
 
 
 def newton_or_proximal(
-    problem: WearingProblem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
+    problem: LoadStepEnergy, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str],
 ) -> NewtonOutcome:
     """:func:`~.newton.newton` from ``x``; if it fails (other than by sliding), the proximal-point
@@ -134,7 +134,7 @@ def newton_or_proximal(
 
 
 def coulomb_fixed_point(
-    problem: WearingProblem, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
+    problem: LoadStepEnergy, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
     opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
     anderson: int = 0,
 ) -> NewtonOutcome:

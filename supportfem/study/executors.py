@@ -191,13 +191,13 @@ def diagnostics(outcome: Any) -> dict[str, Any]:
             return {"last_residual_N": last(outcome.residual_history), "load_step": outcome.load_step,
                     "iterations": len(outcome.residual_history), "remedy": outcome.remedy}
         return {"last_residual_N": None, "load_step": None, "iterations": None}
-    info = getattr(outcome, "info", None) or {}
-    final = info.get("final_residual")
+    info = getattr(outcome, "info", None)
+    final = getattr(info, "final_residual", None)
     return {"last_residual_N": last(getattr(outcome, "residual_history", None)),
             "load_step": int(getattr(outcome, "load_steps", 0)),
             "iterations": int(getattr(outcome, "iterations", 0)),
             "final_residual": None if final is None else float(final),
-            "final_step": info.get("final_step")}
+            "final_step": getattr(info, "final_step", None)}
 
 
 def run_task(task: StudyTask) -> dict[str, Any]:
@@ -225,7 +225,9 @@ def run_task(task: StudyTask) -> dict[str, Any]:
         else:
             worn = body
         # the design says how it is worn; the caller's solve options (e.g. another contact law) win
-        kw = {**task.design.wear_kwargs(worn), **task.solve_options}
+        physics = task.design.physics(worn)
+        kw = {"height": physics.height, "elastic_field": physics.elastic_field, "contact": physics.contact,
+              **task.solve_options}
         result = task.solve(task.design.pattern, task.design.fabric, worn, **kw)
         rec["diagnostics"] = diagnostics(result)
         x0 = result.donned_positions if result.donned_positions is not None else _initial_positions(task, worn, kw)

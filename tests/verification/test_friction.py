@@ -43,11 +43,11 @@ def _strap() -> tuple[sf.PatternMesh, np.ndarray]:
 def test_capstan(mu: float, ratio: float) -> None:
     pm, x = _strap()
     t0 = 2.0
-    hung = sf.solve_wearing(pm, STIFF, sf.Cylinder(radius=R), friction=0.0, initial_positions=x,
+    hung = sf.solve_wearing(pm, STIFF, sf.Cylinder(radius=R), friction=0.0, start=x,
                             ends=(sf.EndLoad(t0, DOWN), sf.EndLoad(t0, DOWN)))
     assert hung.converged
     t1 = ratio * np.exp(mu * np.pi) * t0
-    res = sf.solve_wearing(pm, STIFF, sf.Cylinder(radius=R), friction=mu, initial_state=hung,
+    res = sf.solve_wearing(pm, STIFF, sf.Cylinder(radius=R), friction=mu, start=hung,
                            ends=(sf.EndLoad(t0, DOWN), sf.EndLoad(t1, DOWN)), load_steps=4, max_drift=0.01)
     end = pm.node_sets["end"]
     drift = float(np.linalg.norm((res.positions[end] - hung.positions[end]).mean(axis=0)))

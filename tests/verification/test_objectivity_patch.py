@@ -28,14 +28,14 @@ def test_objectivity_rotation_and_translation() -> None:
     band = sf.Band(length=sf.bodies.ellipse_perimeter(a, b) / 1.2, width=0.08)
     pm = band.mesh(0.008)
     x0 = place_on_body(pm, body, height=0.0)
-    ref = sf.solve_wearing(pm, FABRIC, body, friction=0.0, initial_positions=x0, rtol=1e-14)
+    ref = sf.solve_wearing(pm, FABRIC, body, friction=0.0, start=x0, rtol=1e-14)
     rot = Rotation.from_euler("zyx", [0.7, -0.4, 1.1]).as_matrix()
     # a body-sized translation: the gap cannot be resolved better than ε |x|, so a far translation
     # would raise the roundoff floor of the contact forces (and of this comparison) in proportion
     shift = np.array([0.05, -0.1, 0.2])
     moved = sf.bodies.RigidlyMovedBody(body, rot, shift)
     # the direction the band is held in while donning is part of the problem: it turns with it
-    res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, initial_positions=x0 @ rot.T + shift, rtol=1e-14,
+    res = sf.solve_wearing(pm, FABRIC, moved, friction=0.0, start=x0 @ rot.T + shift, rtol=1e-14,
                            vertical=rot @ np.array([0.0, 0.0, 1.0]))
     assert ref.converged and res.converged
     # A frictionless closed band on a cylinder has a zero-energy mode in the continuum: its material
@@ -109,7 +109,7 @@ def test_uniaxial_round_trip_reproduces_the_curve() -> None:
     body = sf.Cylinder(radius=0.01)  # far away: no contact
     for eps, force in zip(CURVE.strain[1:], CURVE.force_per_width[1:], strict=True):
         res = sf.solve_wearing(
-            pm, FABRIC, body, friction=0.0, initial_positions=far, rtol=1e-12, load_steps=2,
+            pm, FABRIC, body, friction=0.0, start=far, rtol=1e-12, load_steps=2,
             ends=(sf.EndLoad(force * width, (-1.0, 0.0, 0.0)), sf.EndLoad(force * width, (1.0, 0.0, 0.0))),
         )
         assert res.status == "no contact"

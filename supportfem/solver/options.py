@@ -1,0 +1,184 @@
+"""The load path and the solver options of a wearing solve, and the constants behind their defaults.
+
+:class:`LoadPath` says how the loads are applied (contact continuation, load steps, bisections);
+:class:`WearingOptions` how each step is solved and judged (linear solver, Newton tolerances,
+the trust radius, when a belt counts as sliding). Both are frozen and validated on construction.
+The scales the solver derives from the element size ``h`` [m] and the fabric's reference modulus
+``Y`` [N/m] are named here too.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validation import check_choice, check_int, check_positive, check_real, fail
+from .linsolve import LINEAR_SOLVERS, LinearSolverName
+
+__all__ = [
+    "ACCEPT_RTOL",
+    "COULOMB_RTOL",
+    "DEFAULT_CONTINUATION",
+    "DRIFT_MIN",
+    "DRIFT_WIDTH_FRACTION",
+    "FORCE_FLOOR",
+    "INTERMEDIATE_RTOL",
+    "LINEAR_SOLVER",
+    "LOAD_STEPS",
+    "MAX_BISECTIONS",
+    "MAX_ITERATIONS",
+    "PREDICTOR_DEPTH",
+    "RTOL",
+    "SLIDE_FRACTION",
+    "TRUST_RADIUS",
+    "LoadPath",
+    "WearingOptions",
+]
+
+# ---- load path ------------------------------------------------------------------------------
+#: contact-law factors of the first steps when the law names none: a stiff penalty applied at once
+#: to a band lying on the surface with no pressure yet fails, two decades of stiffening do not
+DEFAULT_CONTINUATION: tuple[float, ...] = (1e-2, 1e-1, 1.0)
+#: steps the end loads are ramped in and the donning hold is released in: enough for friction
+#: to take over the hold's share gradually, few enough to keep a solve a handful of Newton solves
+LOAD_STEPS = 4
+#: halvings of a failing load step before it is given up (a step of 1/16 of the ramp)
+MAX_BISECTIONS = 4
+
+# ---- Newton and the Coulomb fixed point --------------------------------------------------------
+#: final tolerance on max|r| relative to the force scale: equilibrium near round-off of the forces
+RTOL = 1e-10
+#: fallback tolerance once the residual stalls above RTOL (the noise floor of contact on a faceted
+#: body is ~1e-9–1e-8 of the force scale); a result accepted at it says so in its final_step
+ACCEPT_RTOL = 1e-6
+#: tolerance of the intermediate load steps: their states are only starts of the next step
+INTERMEDIATE_RTOL = 1e-5
+#: Newton iterations per load step (per solve of the fixed point)
+MAX_ITERATIONS = 60
+#: relative change of the Coulomb limits μ A p below which the frozen-limit fixed point has converged
+COULOMB_RTOL = 1e-6
+#: the direct sparse solver: robust for the indefinite shifted tangents of slack and sliding belts
+LINEAR_SOLVER: LinearSolverName = "superlu"
+#: trust radius of a frictional Newton step as a fraction of h: a step along a nearly free sliding
+#: mode is kept within the element it starts in
+TRUST_RADIUS = 0.25
+
+# ---- outcome criteria --------------------------------------------------------------------------
+#: mean tangential drift, as a fraction of the band's width, beyond which the belt is "sliding"
+DRIFT_WIDTH_FRACTION = 0.5
+#: smallest drift limit [m]: a narrow strap is not called sliding for a drift of less than 2 cm
+DRIFT_MIN = 0.02
+#: fraction of the contact nodes at the Coulomb limit for which a step that cannot be solved is
+#: reported as sliding (no static equilibrium) instead of a failure
+SLIDE_FRACTION = 0.9
+
+# ---- scales derived from h and Y ---------------------------------------------------------------
+#: depth of the stick predictor of the contact, in h: a node this close to the surface is
+#: predicted to touch in the first iteration of a step
+PREDICTOR_DEPTH = 1e-3
+#: floor of the force scale, in Y h [N]: the convergence test of a state with no force yet
+#: (a band laid on the body) is relative to a force far below any fabric force
+FORCE_FLOOR = 1e-9
+
+
+@dataclass(frozen=True)
+class LoadPath:
+    """How the loads of a wearing solve are applied.
+
+    Attributes
+    ----------
+    continuation
+        Factors the contact law is scaled by in the first load steps (positive, the last 1);
+        ``None``: the law's own ``continuation`` if it has one (the penalty: ``(1e-2, 1e-1, 1)``;
+        the soft tissue needs none: ``(1,)``), else :data:`DEFAULT_CONTINUATION`.
+    load_steps
+        Steps the end loads are ramped in, and the donning hold released in.
+    max_bisections
+        How often a failing load step may be halved.
+    """
+
+    continuation: tuple[float, ...] | None = None
+    load_steps: int = LOAD_STEPS
+    max_bisections: int = MAX_BISECTIONS
+
+    def __post_init__(self) -> None:
+        if self.continuation is not None:
+            c: object = self.continuation
+            if isinstance(c, (str, bytes)) or not isinstance(c, (Sequence, np.ndarray)):
+                raise fail("continuation", "a sequence of positive factors ending with 1", c)
+            factors = tuple(check_positive(f, "continuation") for f in c)
+            if not factors or abs(factors[-1] - 1.0) > 1e-12:
+                raise fail("continuation", "a sequence of positive factors ending with 1", c)
+            object.__setattr__(self, "continuation", factors)
+        object.__setattr__(self, "load_steps", check_int(self.load_steps, "load_steps", low=1))
+        object.__setattr__(self, "max_bisections", check_int(self.max_bisections, "max_bisections", low=0))
+
+
+@dataclass(frozen=True)
+class WearingOptions:
+    """How each load step of a wearing solve is solved and its outcome judged.
+
+    Attributes
+    ----------
+    linear_solver
+        Sparse solver of the Newton systems (:data:`~supportfem.solver.linsolve.LINEAR_SOLVERS`).
+    rtol
+        Newton tolerance of the final load step on ``max|r_free|`` relative to the force scale.
+    accept_rtol
+        Fallback tolerance (≥ ``rtol``) of the final step when Newton stalls above ``rtol``.
+    intermediate_rtol
+        Tolerance of the intermediate load steps (and of the Coulomb limits there).
+    max_iterations
+        Newton iterations per solve.
+    coulomb_rtol
+        With friction: the Coulomb limits are iterated until they change by less than this
+        (relative to the largest limit).
+    trust_radius
+        With friction: largest nodal Newton step [m] of the first solve of a frictional load
+        step (``None``: :data:`TRUST_RADIUS` times the element size; ``inf``: unlimited).
+    max_drift
+        Mean tangential displacement [m] of the contact nodes beyond which the belt is reported
+        as ``"sliding"`` (``None``: :data:`DRIFT_WIDTH_FRACTION` of the band's width, at least
+        :data:`DRIFT_MIN`).
+    slide_fraction
+        With friction, a load step that still fails after all bisections while at least this
+        fraction of the contact nodes is at the Coulomb limit ends the solve as ``"sliding"``.
+    """
+
+    linear_solver: LinearSolverName = LINEAR_SOLVER
+    rtol: float = RTOL
+    accept_rtol: float = ACCEPT_RTOL
+    intermediate_rtol: float = INTERMEDIATE_RTOL
+    max_iterations: int = MAX_ITERATIONS
+    coulomb_rtol: float = COULOMB_RTOL
+    trust_radius: float | None = None
+    max_drift: float | None = None
+    slide_fraction: float = SLIDE_FRACTION
+
+    def __post_init__(self) -> None:
+        check_choice(self.linear_solver, "linear_solver", LINEAR_SOLVERS)
+        rtol = check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
+        object.__setattr__(self, "rtol", rtol)
+        object.__setattr__(self, "accept_rtol", check_real(self.accept_rtol, "accept_rtol", low=rtol, high=1e-2))
+        object.__setattr__(self, "intermediate_rtol", check_real(
+            self.intermediate_rtol, "intermediate_rtol", low=0.0, high=1e-2, low_inclusive=False))
+        object.__setattr__(self, "max_iterations", check_int(self.max_iterations, "max_iterations", low=1))
+        object.__setattr__(self, "coulomb_rtol", check_real(
+            self.coulomb_rtol, "coulomb_rtol", low=0.0, high=1e-2, low_inclusive=False))
+        t = self.trust_radius
+        if t is not None and not (isinstance(t, (int, float, np.floating)) and t == float("inf")):
+            object.__setattr__(self, "trust_radius", check_positive(t, "trust_radius"))
+        if self.max_drift is not None:
+            object.__setattr__(self, "max_drift", check_positive(self.max_drift, "max_drift"))
+        object.__setattr__(self, "slide_fraction", check_real(self.slide_fraction, "slide_fraction", low=0.0,
+                                                              high=1.0))
+
+    def trust(self, element_size: float) -> float:
+        """The trust radius [m] for element size ``element_size`` [m] (``inf``: unlimited)."""
+        return TRUST_RADIUS * element_size if self.trust_radius is None else float(self.trust_radius)
+
+    def drift_limit(self, width: float) -> float:
+        """The drift [m] beyond which a band of ``width`` [m] is sliding."""
+        return max(DRIFT_WIDTH_FRACTION * width, DRIFT_MIN) if self.max_drift is None else float(self.max_drift)
