@@ -35,7 +35,7 @@ from .._typing import BoolArray, FloatArray
 from ..bodies.analytic import Body, SurfaceQuery
 from ..materials.contact_law import NormalContactLaw
 
-__all__ = ["ContactEvaluation", "NodalContact"]
+__all__ = ["ContactEvaluation", "NodalContact", "stick_trial"]
 
 
 def _saturation(r: NDArray[np.float64], delta: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -258,3 +258,17 @@ class NodalContact:
         moved = np.linalg.norm(new - old, axis=1)
         self.slip_total += np.where(nocontact, 0.0, moved)
         self.anchor = new
+
+
+def stick_trial(contact: NodalContact, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation, friction: float
+                ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Tangential stick offset ``s`` (n, 3) [m] of ``x`` from ``anchor``, the trial ratio (n,)
+    ``k_t A |s| / (μ A p)`` and the touching mask (normal force and Coulomb limit > 0)."""
+    nrm = ev.query.normal
+    d = x - anchor
+    s = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
+    limit = friction * ev.normal_force
+    touching = (ev.normal_force > 0.0) & (limit > 0.0)
+    ka = contact.kt * contact.area * contact.active
+    ratio = np.where(touching, ka * np.linalg.norm(s, axis=1) / np.where(touching, limit, 1.0), 0.0)
+    return s, ratio, touching

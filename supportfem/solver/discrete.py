@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .._typing import BoolArray, FloatArray
 from .._validation import check_array, fail
+from ..bodies.triangulated import TriangulatedBody
 from ..design.mesh import Band, PatternMesh
 from ..design.wearing import Clamp, ElasticFieldLike, EndCondition, EndLoad
 
-__all__ = ["PatternLike", "element_levels", "end_conditions", "pattern_mesh"]
+__all__ = ["PatternLike", "element_levels", "end_conditions", "pattern_mesh", "same_triangulation"]
 
 
 class PatternLike(Protocol):
@@ -112,3 +113,15 @@ def end_conditions(
         else:
             raise fail("ends", "EndLoad or Clamp instances", type(cond).__name__)
     return free, f_ext
+
+
+def same_triangulation(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
+    """``body`` if it is a :class:`TriangulatedBody` with the triangles of ``reference``."""
+    if not isinstance(body, TriangulatedBody):
+        raise fail(name, "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
+    if body.triangles.shape != reference.triangles.shape or not np.array_equal(body.triangles, reference.triangles):
+        raise fail(name, f"a body with the triangulation of the first frame ({reference.n_vertices} vertices, "
+                   f"{reference.n_triangles} triangles)",
+                   f"{body.n_vertices} vertices, {body.n_triangles} triangles"
+                   + ("" if body.triangles.shape != reference.triangles.shape else " with other triangles"))
+    return body

@@ -23,7 +23,7 @@ from .newton import NewtonOptions, NewtonOutcome, newton
 from .options import LoadPath, WearingOptions
 from .progress import _Reporter as ProgressReporter
 from .result import WearingStatus
-from .steps import LoadStepEnergy, coulomb_fixed_point
+from .steps import LoadStepEnergy, at_coulomb_limit, coulomb_fixed_point, mean_drift
 
 __all__ = ["LoadPathRun", "Step", "plan_steps", "run_load_path"]
 
@@ -107,16 +107,9 @@ def run_load_path(
 
     def drift(xf: FloatArray) -> str:
         report.iteration()  # called after every accepted Newton step
-        ev = problem.last
-        if ev is None or problem.hold is not None:
+        if problem.hold is not None:
             return ""
-        touching = ev.normal_force > 0.0
-        if not np.any(touching):
-            return ""
-        d = xf.reshape(-1, 3)[touching] - reference[touching]
-        nrm = ev.query.normal[touching]
-        t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
-        return "sliding" if float(np.linalg.norm(t.mean(axis=0))) > drift_limit else ""
+        return "sliding" if mean_drift(problem.last, xf, reference) > drift_limit else ""
 
     x = x0.ravel().copy()
     settle_residual = float("nan")
@@ -188,16 +181,12 @@ def run_load_path(
                 status = "sliding"
                 break
             if not out.converged:
-                if bisections >= load_path.max_bisections and mu > 0.0 and not holding and problem.last is not None:
-                    ev_f = problem.last
-                    touching = ev_f.normal_force > 0.0
-                    slipping = touching & ~ev_f.stick
-                    if np.any(touching) and np.count_nonzero(slipping) >= o.slide_fraction * np.count_nonzero(
-                            touching):
-                        # no static equilibrium and (nearly) the whole contact zone at the Coulomb limit
-                        x = out.x
-                        status = "sliding"
-                        break
+                if (bisections >= load_path.max_bisections and mu > 0.0 and not holding and problem.last is not None
+                        and at_coulomb_limit(problem.last, o.slide_fraction)):
+                    # no static equilibrium and (nearly) the whole contact zone at the Coulomb limit
+                    x = out.x
+                    status = "sliding"
+                    break
                 if bisections >= load_path.max_bisections:
                     raise ConvergenceError(
                         f"Newton failed in load step {step_index} (contact factor {step.contact:g}, load factor "

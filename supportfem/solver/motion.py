@@ -41,7 +41,6 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .._typing import FloatArray
 from .._validation import check_positive, check_real, fail
@@ -50,8 +49,8 @@ from ..design.mesh import Band, PatternMesh
 from ..errors import ConvergenceError
 from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
-from .contact import ContactEvaluation, NodalContact
-from .discrete import PatternLike, pattern_mesh
+from .contact import ContactEvaluation, NodalContact, stick_trial
+from .discrete import PatternLike, pattern_mesh, same_triangulation
 from .inertia import Inertia, InertialStep, kinetic_energy
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
@@ -60,7 +59,7 @@ from .newton import NewtonOptions, NewtonOutcome, newton
 from .options import PREDICTOR_DEPTH, TRUST_RADIUS
 from .problem import WearingProblem, worn_result
 from .result import SolveInfo, WearingResult, WearingStatus
-from .steps import LoadStepEnergy, coulomb_fixed_point
+from .steps import LoadStepEnergy, at_coulomb_limit, coulomb_fixed_point, mean_drift
 from .wearing import WearSettings, split_settings
 
 if TYPE_CHECKING:
@@ -68,17 +67,6 @@ if TYPE_CHECKING:
 
 __all__ = ["MotionOptions", "MotionState", "material_coordinates", "material_points"]
 
-
-
-def _check_body(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
-    if not isinstance(body, TriangulatedBody):
-        raise fail(name, "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
-    if body.triangles.shape != reference.triangles.shape or not np.array_equal(body.triangles, reference.triangles):
-        raise fail(name, f"a body with the triangulation of the first frame ({reference.n_vertices} vertices, "
-                   f"{reference.n_triangles} triangles)",
-                   f"{body.n_vertices} vertices, {body.n_triangles} triangles"
-                   + ("" if body.triangles.shape != reference.triangles.shape else " with other triangles"))
-    return body
 
 
 class MotionState:
@@ -100,7 +88,7 @@ class MotionState:
         if inertia is not None and not isinstance(inertia, Inertia):
             raise fail("inertia", "an Inertia or None", type(inertia).__name__)
         self.inertia = inertia
-        self.problem_setup = problem
+        self.problem = problem
         self.mu = problem.friction
         self.h = problem.element_size
         self.pattern = pattern = problem.pattern
@@ -115,7 +103,7 @@ class MotionState:
                                     tangential_stiffness=problem.tangential_stiffness,
                                     predictor_depth=PREDICTOR_DEPTH * self.h)
         f_ext = np.zeros(3 * n) if problem.external_force is None else problem.external_force.ravel().copy()
-        self.problem = LoadStepEnergy(self.kernel, self.contact, f_ext, problem.floor)
+        self.energy = LoadStepEnergy(self.kernel, self.contact, f_ext, problem.floor)
         self.mass = np.repeat(self.kernel.node_area, 3)
         self.free = np.ones(3 * n, dtype=bool)
         self.solve = get_linear_solver(problem.options.linear_solver)
@@ -136,7 +124,7 @@ class MotionState:
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
         anchor = self.positions.copy() if problem.friction_anchors is None else np.array(problem.friction_anchors)
-        s, ratio, touching = self._trial(self.positions, anchor, ev)
+        s, ratio, touching = stick_trial(self.contact, self.positions, anchor, ev, self.mu)
         full = inverse_saturation(ratio, self.contact.smoothing)
         scale = np.where(ratio > 0.0, full / np.where(ratio > 0.0, ratio, 1.0), 1.0)
         anchor = np.where(touching[:, None], self.positions - s * scale[:, None], self.positions)
@@ -193,18 +181,6 @@ class MotionState:
         return cls(problem, time=time, options=options, inertia=inertia), donned
 
     # ------------------------------------------------------------------ friction bookkeeping
-    def _trial(self, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation
-               ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-        """Tangential stick offset ``s`` (n, 3) [m], trial ratio (n,) and the touching mask."""
-        nrm = ev.query.normal
-        d = x - anchor
-        s = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
-        limit = self.mu * ev.normal_force
-        touching = (ev.normal_force > 0.0) & (limit > 0.0)
-        ka = self.contact.kt * self.contact.area * self.contact.active
-        ratio = np.where(touching, ka * np.linalg.norm(s, axis=1) / np.where(touching, limit, 1.0), 0.0)
-        return s, ratio, touching
-
     def _store(self, anchor: FloatArray) -> None:
         """Keep anchors and positions in material coordinates of the current body."""
         self.anchor = anchor
@@ -224,7 +200,7 @@ class MotionState:
 
     def restore(self, snapshot: dict[str, Any], body: TriangulatedBody) -> None:
         """Continue from a :meth:`snapshot` taken on ``body`` (same pattern and triangulation)."""
-        body = _check_body(body, self.body, "body")
+        body = same_triangulation(body, self.body, "body")
         n = len(self.positions)
         positions = np.asarray(snapshot["positions"], dtype=float)
         if positions.shape != (n, 3):
@@ -249,11 +225,11 @@ class MotionState:
     def mechanical_energy(self) -> tuple[float, float]:
         """``(kinetic, potential)`` [J] of the current state: ``½ vᵀ M v`` and membrane + contact −
         external work (the quasi-static problem's energy, with the current anchors)."""
-        step, self.problem.inertia = self.problem.inertia, None
+        step, self.energy.inertia = self.energy.inertia, None
         try:
-            energy = self.problem.evaluate(self.positions.ravel(), tangent=False, first=False)[0]
+            energy = self.energy.evaluate(self.positions.ravel(), tangent=False, first=False)[0]
         finally:
-            self.problem.inertia = step
+            self.energy.inertia = step
         return kinetic_energy(self.inertial_mass, self.velocity.ravel()), energy
 
     def _inertial_step(self, dt: float) -> InertialStep | None:
@@ -290,29 +266,16 @@ class MotionState:
         self.contact.friction = self.mu
 
         def drift(xf: FloatArray) -> str:
-            ev = self.problem.last
-            if ev is None:
-                return ""
-            touching = ev.normal_force > 0.0
-            if not np.any(touching):
-                return ""
-            d = xf.reshape(-1, 3)[touching] - carried[touching]
-            nrm = ev.query.normal[touching]
-            t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
-            return "sliding" if float(np.linalg.norm(t.mean(axis=0))) > self.drift_limit else ""
+            return "sliding" if mean_drift(self.energy.last, xf, carried) > self.drift_limit else ""
 
         out = self._solve_frame(start.ravel().copy(), drift)
         if out.converged:
             return "converged", out.x, out.iterations, out.history
         if out.reason == "sliding":
             return "sliding", out.x, out.iterations, out.history
-        ev = self.problem.last
-        if self.mu > 0.0 and ev is not None:
-            touching = ev.normal_force > 0.0
-            slipping = touching & ~ev.stick
-            if np.any(touching) and np.count_nonzero(slipping) >= self.options.slide_fraction * np.count_nonzero(
-                    touching):
-                return "sliding", out.x, out.iterations, out.history
+        ev = self.energy.last
+        if self.mu > 0.0 and ev is not None and at_coulomb_limit(ev, self.options.slide_fraction):
+            return "sliding", out.x, out.iterations, out.history
         return "failed", out.x, out.iterations, out.history
 
     def _solve_frame(self, x0: FloatArray, drift: Callable[[FloatArray], str]) -> NewtonOutcome:
@@ -322,27 +285,27 @@ class MotionState:
         if o.frame_solver == "auto" and self._newton_skip > 0:
             self._newton_skip -= 1
         if self.mu > 0.0 and use_newton:
-            first = newton(self.problem, x0, free=self.free, mass=self.mass, solve=self.solve,
+            first = newton(self.energy, x0, free=self.free, mass=self.mass, solve=self.solve,
                            options=replace(opts, max_iterations=o.newton_iterations, stall_iterations=4), stop=drift)
             if first.converged or first.reason == "sliding":
                 return first
             self._newton_skip = o.newton_backoff
-            fp = coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+            fp = coulomb_fixed_point(self.energy, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
                                      self.mu)
             return NewtonOutcome(fp.x, fp.converged, first.iterations + fp.iterations, first.history + fp.history,
                                  fp.reason)
-        return coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+        return coulomb_fixed_point(self.energy, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
                                    self.mu)
 
     def _commit(self, target: TriangulatedBody, x: FloatArray) -> tuple[ContactEvaluation, FloatArray]:
         """Accept ``x`` on ``target``: slip the nodes beyond their bound; returns the evaluation and
         the slip (n,) [m] of this step."""
         xs = x.reshape(-1, 3)
-        self.problem.evaluate(x, tangent=False, first=False)
-        ev = self.problem.last
+        self.energy.evaluate(x, tangent=False, first=False)
+        ev = self.energy.last
         assert ev is not None and self.contact.anchor is not None
         anchor = self.contact.anchor
-        s, ratio, touching = self._trial(xs, anchor, ev)
+        s, ratio, touching = stick_trial(self.contact, xs, anchor, ev, self.mu)
         bound = np.maximum(1.0, self.ratio)
         slips = touching & (ratio > bound)
         new = anchor.copy()
@@ -367,7 +330,7 @@ class MotionState:
         then left where the solve stopped). Raises :class:`ConvergenceError` naming the frame and
         time when the frame cannot be solved after all bisections (the state is unchanged).
         """
-        target = _check_body(body, self.body, "body")
+        target = same_triangulation(body, self.body, "body")
         t = check_real(time, "time")
         if not t > self.time:
             raise fail("time", f"a time after the current one ({self.time:g} s)", time)
@@ -382,7 +345,7 @@ class MotionState:
         while queue:
             s = queue[0]
             sub = target if s == 1.0 else previous.with_vertices(v0 + s * dv, check=False)
-            self.problem.inertia = step = self._inertial_step((s - done) * (t - self.time))
+            self.energy.inertia = step = self._inertial_step((s - done) * (t - self.time))
             outcome, x, its, hist = self._attempt(sub)
             iterations += its
             history.extend(hist)
@@ -402,8 +365,8 @@ class MotionState:
                     self.body = sub
                     self.positions = x.reshape(-1, 3).copy()
                     self.contact.body = sub
-                    self.problem.evaluate(x, tangent=False, first=False)
-                    ev = self.problem.last
+                    self.energy.evaluate(x, tangent=False, first=False)
+                    ev = self.energy.last
                     break
                 raise ConvergenceError(
                     f"The belt could not be solved at frame {self.frame + 1} (t = {t:g} s): Newton failed "
@@ -414,7 +377,7 @@ class MotionState:
                     "body does not move through the belt.")
             bisections += 1
             queue.insert(0, 0.5 * (done + s))
-        self.problem.inertia = None
+        self.energy.inertia = None
         self.time = t
         self.frame += 1
         self.iterations += iterations
@@ -435,5 +398,5 @@ class MotionState:
         info = SolveInfo(friction=self.mu, element_size=self.h, drift_limit=self.drift_limit, **extra)
         return worn_result(self.kernel, self.pattern, self.positions, ev, status=status, iterations=iterations,
                            history=list(history), load_steps=1, slip=self.slip_total.copy(),
-                           external_force=self.problem.f_ext.reshape(-1, 3).copy(),
+                           external_force=self.energy.f_ext.reshape(-1, 3).copy(),
                            friction_anchors=self.friction_anchors, info=info)

@@ -44,8 +44,8 @@ class MotionOptions:
         of the contact nodes are at their limit, so it spends ~5 solves on a frame.
         ``"auto"`` (default): ``"newton"``, except that after a frame whose Newton solve failed the
         next ``newton_backoff`` solves go to the fixed point directly (a failed Newton solve costs
-        its iterations on top of the fixed point's: measured at the default setting, where the first
-        frames after donning defeat Newton, and on sliding frames).
+        its iterations on top of the fixed point's, as on the first frames after donning and on
+        sliding frames).
     newton_iterations
         Iteration budget of the ``"newton"`` frame solve before the fixed point takes over.
     newton_backoff

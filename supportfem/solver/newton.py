@@ -9,11 +9,9 @@ residual ``r`` itself is never shifted, the converged state is the true equilibr
 
 Line search: the energy (Armijo) for conservative problems, the residual norm when friction
 makes the problem non-conservative; a residual decrease is always accepted, and it is the only
-test where the predicted energy change is below the energy's round-off (:data:`ENERGY_NOISE`):
-near convergence the energy test is noise and let a frictional step on the torso cycle between
-residuals of 1e-9 and 8e-6 until it ran out of iterations. A first iteration whose *predictor*
-tangent (``first=True``) gives no descent or no acceptable step is redone with the true tangent
-before the shift is raised (capstan strap: symmetric hang 695 → 172 iterations, 0.95·e^{μπ} hold 720 → 516).
+test where the predicted energy change is below the energy's round-off (:data:`ENERGY_NOISE`),
+where the energy test is noise. A first iteration whose *predictor* tangent (``first=True``)
+gives no descent or no acceptable step is redone with the true tangent before the shift is raised.
 
 Non-finite values: a NaN or an infinity in the energy, the residual, the tangent or the force
 scale of the start state or of an accepted iterate stops the solve at once with a
@@ -29,7 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Literal, Protocol
+from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
@@ -37,20 +35,10 @@ import scipy.sparse as sp
 from .._typing import BoolArray, FloatArray
 from ..errors import NonFiniteError
 from .linsolve import LinearSolveError, LinearSolver
+from .options import ACCEPT_STALL, ENERGY_NOISE, LineSearch, NewtonOptions
 
-__all__ = ["NewtonOptions", "NewtonOutcome", "NonlinearProblem", "newton", "non_finite", "proximal_newton"]
-
-#: the merit function of the line search: the energy (Armijo) or the residual norm
-LineSearch = Literal["energy", "residual"]
-
-
-#: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
-#: predicted energy change is not tested, the line search then asks for a smaller residual
-ENERGY_NOISE = 64.0 * float(np.finfo(float).eps)
-
-#: iterations without a new minimum after which a residual below ``accept_rtol`` is accepted
-ACCEPT_STALL = 8
-
+__all__ = ["ACCEPT_STALL", "ENERGY_NOISE", "LineSearch", "NewtonOptions", "NewtonOutcome", "NonlinearProblem",
+           "newton", "non_finite", "proximal_newton"]
 
 class NonlinearProblem(Protocol):
     """What :func:`newton` needs."""
@@ -60,61 +48,6 @@ class NonlinearProblem(Protocol):
     ) -> tuple[float, FloatArray, sp.csr_matrix | None, float]:
         """``(energy, residual, tangent, force_scale)`` at flat dofs ``x``."""
         ...
-
-
-@dataclass(frozen=True)
-class NewtonOptions:
-    """Tolerances and limits of :func:`newton`.
-
-    Attributes
-    ----------
-    rtol
-        Converged when ``max|r_free| ≤ rtol · F`` with ``F`` the problem's force scale [N].
-    max_iterations
-        Per call (one load step).
-    line_search
-        ``"energy"`` or ``"residual"``.
-    initial_shift
-        Relative shift ``c / (mean diag K / mean M)`` at the first iteration.
-    max_shift
-        Give up beyond this relative shift.
-    backtracks
-        Step halvings of the line search before the shift is raised instead.
-    stall_iterations
-        If > 0, give up ("stagnation") when the residual has not reached a new minimum for this
-        many iterations (0 = off: measured on the capstan strap, handing over to the proximal
-        continuation early costs more iterations than it saves).
-    predictor
-        Whether the first iteration uses the problem's *predictor* tangent (``first=True``). Right
-        for a load step that starts from a slack or unloaded state; wrong for a step that only
-        tightens or slightly changes an equilibrium, whose relaxed elements are already where they
-        belong (the taut predictor then flips them all taut and Newton spends iterations finding
-        the wrinkled set again: ellipse wrap at 20k triangles, final step 8 → 3 iterations).
-    accept_rtol
-        If set (≥ ``rtol``): once the residual is below ``accept_rtol · F``, an iteration that then
-        fails — no new minimum for :data:`ACCEPT_STALL` iterations, the iteration limit, a failed
-        line search — returns the best iterate below it as converged (reason
-        ``"converged to accept_rtol"``) instead of failing. For residuals that have a noise floor
-        above ``rtol · F`` (contact on a triangulated body).
-    max_step
-        If set: a trust radius [m] on the nodal step. A Newton step that would move a node (three
-        consecutive dofs) further than this is re-solved with a ten times larger shift — a
-        Levenberg–Marquardt trust region in the mass metric — until it does not, or the shift
-        reaches ``max_shift``. For problems with nearly free modes far from the solution (a belt
-        sliding along the body), whose plain Newton steps run along those modes for many element
-        sizes.
-    """
-
-    rtol: float = 1e-10
-    max_iterations: int = 60
-    line_search: LineSearch = "energy"
-    initial_shift: float = 1e-8
-    max_shift: float = 1e4
-    backtracks: int = 8
-    stall_iterations: int = 0
-    predictor: bool = True
-    accept_rtol: float | None = None
-    max_step: float | None = None
 
 
 @dataclass

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -19,21 +20,28 @@ from .linsolve import LINEAR_SOLVERS, LinearSolverName
 
 __all__ = [
     "ACCEPT_RTOL",
+    "ACCEPT_STALL",
+    "BACKTRACKS",
     "COULOMB_RTOL",
     "DEFAULT_CONTINUATION",
     "DRIFT_MIN",
     "DRIFT_WIDTH_FRACTION",
+    "ENERGY_NOISE",
     "FORCE_FLOOR",
+    "INITIAL_SHIFT",
     "INTERMEDIATE_RTOL",
     "LINEAR_SOLVER",
     "LOAD_STEPS",
     "MAX_BISECTIONS",
     "MAX_ITERATIONS",
+    "MAX_SHIFT",
     "PREDICTOR_DEPTH",
     "RTOL",
     "SLIDE_FRACTION",
     "TRUST_RADIUS",
+    "LineSearch",
     "LoadPath",
+    "NewtonOptions",
     "WearingOptions",
 ]
 
@@ -65,6 +73,24 @@ LINEAR_SOLVER: LinearSolverName = "superlu"
 #: mode is kept within the element it starts in
 TRUST_RADIUS = 0.25
 
+#: the first Newton shift relative to mean diag K / mean M: small enough not to slow a well-posed
+#: solve, large enough to make the tangent of a slack ring (free rigid modes) factorisable
+INITIAL_SHIFT = 1e-8
+#: relative shift beyond which Newton gives up: the step is then a gradient step of negligible length
+MAX_SHIFT = 1e4
+#: step halvings of the line search before the shift is raised (a step of 1/256 is no Newton step)
+BACKTRACKS = 8
+#: the merit function of the line search: the energy (Armijo) or the residual norm
+LineSearch = Literal["energy", "residual"]
+
+
+#: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
+#: predicted energy change is not tested, the line search then asks for a smaller residual
+ENERGY_NOISE = 64.0 * float(np.finfo(float).eps)
+
+#: iterations without a new minimum after which a residual below ``accept_rtol`` is accepted
+ACCEPT_STALL = 8
+
 # ---- outcome criteria --------------------------------------------------------------------------
 #: mean tangential drift, as a fraction of the band's width, beyond which the belt is "sliding"
 DRIFT_WIDTH_FRACTION = 0.5
@@ -81,6 +107,60 @@ PREDICTOR_DEPTH = 1e-3
 #: floor of the force scale, in Y h [N]: the convergence test of a state with no force yet
 #: (a band laid on the body) is relative to a force far below any fabric force
 FORCE_FLOOR = 1e-9
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Tolerances and limits of :func:`newton`.
+
+    Attributes
+    ----------
+    rtol
+        Converged when ``max|r_free| ≤ rtol · F`` with ``F`` the problem's force scale [N].
+    max_iterations
+        Per call (one load step).
+    line_search
+        ``"energy"`` or ``"residual"``.
+    initial_shift
+        Relative shift ``c / (mean diag K / mean M)`` at the first iteration.
+    max_shift
+        Give up beyond this relative shift.
+    backtracks
+        Step halvings of the line search before the shift is raised instead.
+    stall_iterations
+        If > 0, give up ("stagnation") when the residual has not reached a new minimum for this
+        many iterations (0 = off: by default a stalling solve runs to ``max_iterations``).
+    predictor
+        Whether the first iteration uses the problem's *predictor* tangent (``first=True``). Right
+        for a load step that starts from a slack or unloaded state; wrong for a step that only
+        tightens or slightly changes an equilibrium, whose relaxed elements are already where they
+        belong (the taut predictor then flips them all taut and Newton spends iterations finding
+        the wrinkled set again).
+    accept_rtol
+        If set (≥ ``rtol``): once the residual is below ``accept_rtol · F``, an iteration that then
+        fails — no new minimum for :data:`ACCEPT_STALL` iterations, the iteration limit, a failed
+        line search — returns the best iterate below it as converged (reason
+        ``"converged to accept_rtol"``) instead of failing. For residuals that have a noise floor
+        above ``rtol · F`` (contact on a triangulated body).
+    max_step
+        If set: a trust radius [m] on the nodal step. A Newton step that would move a node (three
+        consecutive dofs) further than this is re-solved with a ten times larger shift — a
+        Levenberg–Marquardt trust region in the mass metric — until it does not, or the shift
+        reaches ``max_shift``. For problems with nearly free modes far from the solution (a belt
+        sliding along the body), whose plain Newton steps run along those modes for many element
+        sizes.
+    """
+
+    rtol: float = RTOL
+    max_iterations: int = MAX_ITERATIONS
+    line_search: LineSearch = "energy"
+    initial_shift: float = INITIAL_SHIFT
+    max_shift: float = MAX_SHIFT
+    backtracks: int = BACKTRACKS
+    stall_iterations: int = 0
+    predictor: bool = True
+    accept_rtol: float | None = None
+    max_step: float | None = None
 
 
 @dataclass(frozen=True)

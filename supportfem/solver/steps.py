@@ -25,7 +25,7 @@ from .kernel import MembraneKernel
 from .linsolve import LinearSolver
 from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 
-__all__ = ["LoadStepEnergy", "coulomb_fixed_point", "newton_or_proximal"]
+__all__ = ["LoadStepEnergy", "at_coulomb_limit", "coulomb_fixed_point", "mean_drift", "newton_or_proximal"]
 
 
 
@@ -145,20 +145,11 @@ def coulomb_fixed_point(
     by Newton with the energy line search and a symmetric tangent. The limits are then updated
     to the new normal forces and the step re-solved from there, until the largest change of a
     limit is below ``tol`` times the largest limit — the state then satisfies Coulomb's law to
-    that accuracy. (Plain Newton on the non-associated Coulomb residual stalled at 1e-5 relative
-    on the torso with most of the contact zone slipping.) If the fixed point fails or reports
-    sliding, the step is retried from its start by Newton on the Coulomb residual itself (residual
-    line search), which then decides.
+    that accuracy. If the fixed point fails or reports sliding, the step is retried from its
+    start by Newton on the Coulomb residual itself (residual line search), which then decides.
 
     ``anderson`` > 0 extrapolates the limits from that many previous updates
-    (:class:`~.anderson.AndersonAcceleration`). It is off: with the column hold the last release
-    step of the belt on the torso leaves ~2/3 of the contact nodes at the Coulomb limit, and before
-    the trust radius (``NewtonOptions.max_step``) the extrapolated limits led the inexact inner
-    solves of the ``--quick`` uniform/standing solve to an asymmetric equilibrium (2.7 mm off mirror
-    symmetry), where the plain fixed point stayed symmetric at the same cost. The trust radius cured
-    the cause (unlimited Newton steps running along the sliding mode); with it, depth 4 also ends
-    symmetric on the four standing solves at 1.5 cm (≤ 4.9e-10 of the peak pressure). Depth 0 is
-    kept.
+    (:class:`~.anderson.AndersonAcceleration`); the default 0 is the plain fixed point.
     """
     contact = problem.contact
     if contact.friction <= 0.0:
@@ -180,8 +171,7 @@ def coulomb_fixed_point(
             if iterations > 0:
                 # re-solves from an equilibrium with updated limits: no predictor, and no trust radius
                 # (it guards the first solve's path from the last step's equilibrium; on re-solves that
-                # must still slide the belt it only slows them: 1 cm uniform/walking 64.8 s with it on
-                # the first solve only, > 400 s with it on every solve, 166.0 s without)
+                # must still slide the belt it only slows them)
                 eopts = replace(eopts, predictor=False, max_step=None)
             out = newton_or_proximal(problem, x, free, mass, solve, eopts, stop)
             iterations += out.iterations
@@ -208,3 +198,24 @@ def coulomb_fixed_point(
         return NewtonOutcome(plain.x, plain.converged, iterations + plain.iterations, history + plain.history,
                              plain.reason)
     return NewtonOutcome(out.x, out.converged, iterations, history, out.reason)
+
+
+def mean_drift(ev: ContactEvaluation | None, x: FloatArray, reference: FloatArray) -> float:
+    """Norm [m] of the mean tangential displacement of the touching nodes of ``ev`` from
+    ``reference`` (n, 3) at flat positions ``x`` (0 without contact)."""
+    if ev is None:
+        return 0.0
+    touching = ev.normal_force > 0.0
+    if not np.any(touching):
+        return 0.0
+    d = x.reshape(-1, 3)[touching] - reference[touching]
+    nrm = ev.query.normal[touching]
+    t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
+    return float(np.linalg.norm(t.mean(axis=0)))
+
+
+def at_coulomb_limit(ev: ContactEvaluation, fraction: float) -> bool:
+    """Whether at least ``fraction`` of the touching nodes of ``ev`` slip (are at the Coulomb limit)."""
+    touching = ev.normal_force > 0.0
+    slipping = touching & ~ev.stick
+    return bool(np.any(touching) and np.count_nonzero(slipping) >= fraction * np.count_nonzero(touching))
