@@ -25,7 +25,17 @@ from .kernel import MembraneKernel
 from .linsolve import LinearSolver
 from .newton import NewtonOptions, NewtonOutcome, newton, proximal_newton
 
-__all__ = ["LoadStepEnergy", "at_coulomb_limit", "coulomb_fixed_point", "mean_drift", "newton_or_proximal"]
+#: updates of the Coulomb limits after which the frozen-limit fixed point gives up (then Newton on the
+#: Coulomb residual decides)
+COULOMB_MAX_UPDATES = 30
+#: inner Newton tolerance while the limits still move: this fraction of the last relative change of the
+#: limits (in units of the force scale) — no solve much tighter than the limits it is solved for ...
+INNER_FRACTION = 1e-2
+#: ... and never looser than this (the inner solves must stay near the equilibrium path)
+INNER_RTOL_MAX = 1e-3
+
+__all__ = ["COULOMB_MAX_UPDATES", "LoadStepEnergy", "at_coulomb_limit", "coulomb_fixed_point", "mean_drift",
+           "newton_or_proximal"]
 
 
 
@@ -135,7 +145,7 @@ def newton_or_proximal(
 
 def coulomb_fixed_point(
     problem: LoadStepEnergy, x: FloatArray, free: NDArray[np.bool_], mass: FloatArray, solve: LinearSolver,
-    opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = 30,
+    opts: NewtonOptions, stop: Callable[[FloatArray], str], tol: float, mu: float, max_outer: int = COULOMB_MAX_UPDATES,
     anderson: int = 0,
 ) -> NewtonOutcome:
     """One load step; with friction, Coulomb's law as a fixed point of frozen-limit problems.
@@ -166,7 +176,8 @@ def coulomb_fixed_point(
         for _ in range(max_outer):
             # inexact inner solves while the limits still move; the last one to the full tolerance
             lmax = float(np.max(contact.frozen_limit))
-            inner = max(opts.rtol, min(1e-2 * change * lmax / scale, 1e-3)) if change > tol else opts.rtol
+            inner = max(opts.rtol, min(INNER_FRACTION * change * lmax / scale, INNER_RTOL_MAX)) if change > tol \
+                else opts.rtol
             eopts = replace(opts, line_search="energy", rtol=inner)
             if iterations > 0:
                 # re-solves from an equilibrium with updated limits: no predictor, and no trust radius

@@ -161,9 +161,10 @@ def _metrics(task: StudyTask, result: Any, body: Body, x0: Any) -> dict[str, flo
 
 def _initial_positions(task: StudyTask, worn: Body, kw: Mapping[str, Any]) -> Any:
     """(n, 3) positions the solve started from (the automatic placement unless given) [m]."""
-    if kw.get("initial_positions") is not None:
-        return np.asarray(kw["initial_positions"], dtype=float)
-    if "element_size" not in kw or kw.get("initial_state") is not None:
+    start = kw.get("start")
+    if kw.get("initial_positions") is not None or (start is not None and not hasattr(start, "positions")):
+        return np.asarray(kw["initial_positions"] if start is None else start, dtype=float)
+    if "element_size" not in kw or kw.get("initial_state") is not None or start is not None:
         return None
     from ..solver.placement import place_on_body
 
