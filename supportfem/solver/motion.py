@@ -3,7 +3,7 @@
 :class:`MotionState` is the solver state of a belt worn on a :class:`TriangulatedBody` whose
 vertices move through a sequence while its triangles stay the same (a posture sequence): the
 membrane kernel, the frictional contact and the belt positions. It is built once from a donned
-state (:meth:`MotionState.don` calls :func:`~supportfem.solver.wearing.solve_wearing`) and
+state — a solved :class:`~.problem.WearingProblem` (:meth:`MotionState.don` builds and solves it) — and
 :meth:`MotionState.advance` solves every later frame from the previous one, quasi-statically
 (no inertia) or, with an :class:`~.inertia.Inertia`, as one implicit time step whose inertial and
 damping forces enter the same energy minimisation as an incremental potential (a step of a
@@ -29,7 +29,7 @@ bisected frame is a time step of its own length):
   exceeds it.
 
 The donned state's anchors are first made consistent with its own friction forces: the commit
-of :func:`solve_wearing` places a slipping node's anchor where the *sharp* return mapping would
+of a :class:`~.problem.WearingProblem` solve places a slipping node's anchor where the *sharp* return mapping would
 (ratio ``φ(r)``), so re-solving that state with the smoothed law would move it; here the anchor is
 put back at ratio ``r = φ⁻¹(|f|/L)``, which reproduces its friction force ``f`` exactly.
 """
