@@ -18,13 +18,20 @@ from typing import Any
 from .._validation import check_positive, fail
 from .contact_law import NormalContactLaw, PenaltyContact
 
-__all__ = ["body_tissue", "default_contact", "penalty_stiffness"]
+__all__ = ["PENALTY_FACTOR", "PENALTY_ONSET", "body_tissue", "default_contact", "penalty_stiffness"]
+
+#: the rigid penalty ``k = PENALTY_FACTOR · Y / h²``: a belt of tension ``~Y`` on a radius ``R`` presses
+#: ``p ~ Y / R`` and sinks ``p / k ~ h² / (PENALTY_FACTOR · R)`` into the body (below 0.1 mm at the
+#: study's element sizes; the reported pressure does not depend on ``k``), with well-conditioned tangents
+PENALTY_FACTOR = 100.0
+#: width of the penalty's smooth (C¹) onset, in ``h``: far below any gap the solution resolves
+PENALTY_ONSET = 1e-4
 
 
 def penalty_stiffness(reference_modulus: float, element_size: float) -> float:
     """Stiffness ``k = 100 Y / h²`` [Pa/m] of the rigid-body penalty (``Y`` [N/m], ``h`` [m])."""
-    return 100.0 * check_positive(reference_modulus, "reference_modulus") / check_positive(element_size,
-                                                                                          "element_size") ** 2
+    return PENALTY_FACTOR * check_positive(reference_modulus, "reference_modulus") / check_positive(
+        element_size, "element_size") ** 2
 
 
 def body_tissue(body: Any) -> NormalContactLaw | None:
@@ -61,4 +68,4 @@ def default_contact(body: Any, *, element_size: float, reference_modulus: float)
     if law is not None:
         return law
     h = check_positive(element_size, "element_size")
-    return PenaltyContact(penalty_stiffness(reference_modulus, h), onset=1e-4 * h)
+    return PenaltyContact(penalty_stiffness(reference_modulus, h), onset=PENALTY_ONSET * h)
