@@ -129,13 +129,14 @@ class _Table:
         if v > 0.0:
             m = frame_metrics(result, support_mask=mask, body_load=self.body_load, support_change=v,
                               params=self.params)
-        inc = np.asarray(result.info.get("slip_increment", np.zeros(len(result.slip))))
+        inc = np.asarray(np.zeros(len(result.slip)) if result.info.slip_increment is None
+                         else result.info.slip_increment)
         touching = np.asarray(result.in_contact, dtype=bool)
         row: dict[str, Any] = {
             "frame": frame, "time": t, "phase": phase, "status": result.status,
             "slip_increment_mm": 1e3 * float(np.mean(inc[touching])) if np.any(touching) else 0.0,
-            "slipping_fraction": float(result.info.get("slipping_fraction", 0.0)),
-            "iterations": result.iterations, "bisections": int(result.info.get("bisections", 0)),
+            "slipping_fraction": float(result.info.slipping_fraction or 0.0),
+            "iterations": result.iterations, "bisections": int(result.info.bisections or 0),
             "pressure_gradient_kPa_per_m": m["pressure_gradient_kPa_per_m"],
         }
         for key in METRIC_COLUMNS:

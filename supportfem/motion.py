@@ -206,7 +206,7 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     :class:`~supportfem.bodies.PostureSequence`.
 
     The bodies are ``sequence.bodies(torso)`` at ``sequence.times``; the belt height, elastic field
-    and soft-tissue contact come from ``design.wear_kwargs`` on the first posed body, the body load
+    and soft-tissue contact come from ``design.physics`` on the first posed body, the body load
     from ``torso.abdominal_load``, the phases from ``sequence.phase_labels()`` where the sequence
     has them. ``kwargs`` go to :func:`solve_motion` (``element_size``, ``friction``, ``journal``, ...).
     """
@@ -221,7 +221,9 @@ def design_motion(design: Any, torso: Any, sequence: Any, **kwargs: Any) -> Moti
     if not isinstance(sequence, PostureSequence):
         raise fail("sequence", "a PostureSequence", type(sequence).__name__)
     bodies = list(sequence.bodies(torso))
-    kw: dict[str, Any] = {**design.wear_kwargs(bodies[0]), "body_load": torso.abdominal_load}
+    worn = design.physics(bodies[0])
+    kw: dict[str, Any] = {"height": worn.height, "elastic_field": worn.elastic_field, "contact": worn.contact,
+                          "body_load": torso.abdominal_load}
     labels = getattr(sequence, "phase_labels", None)
     if callable(labels):
         kw["phases"] = labels()

@@ -3,7 +3,7 @@
 :class:`MotionState` is the solver state of a belt worn on a :class:`TriangulatedBody` whose
 vertices move through a sequence while its triangles stay the same (a posture sequence): the
 membrane kernel, the frictional contact and the belt positions. It is built once from a donned
-state (:meth:`MotionState.don` calls :func:`~supportfem.solver.wearing.solve_wearing`) and
+state — a solved :class:`~.problem.WearingProblem` (:meth:`MotionState.don` builds and solves it) — and
 :meth:`MotionState.advance` solves every later frame from the previous one, quasi-statically
 (no inertia) or, with an :class:`~.inertia.Inertia`, as one implicit time step whose inertial and
 damping forces enter the same energy minimisation as an incremental potential (a step of a
@@ -29,7 +29,7 @@ bisected frame is a time step of its own length):
   exceeds it.
 
 The donned state's anchors are first made consistent with its own friction forces: the commit
-of :func:`solve_wearing` places a slipping node's anchor where the *sharp* return mapping would
+of a :class:`~.problem.WearingProblem` solve places a slipping node's anchor where the *sharp* return mapping would
 (ratio ``φ(r)``), so re-solving that state with the smoothed law would move it; here the anchor is
 put back at ratio ``r = φ⁻¹(|f|/L)``, which reproduces its friction force ``f`` exactly.
 """
@@ -38,81 +38,77 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .._typing import FloatArray
 from .._validation import check_positive, check_real, fail
 from ..bodies.triangulated import TriangulatedBody
 from ..design.mesh import Band, PatternMesh
 from ..errors import ConvergenceError
-from ..materials.contact_law import NormalContactLaw
-from ..materials.default_contact import default_contact
 from ..materials.fabric import Fabric
 from .anchors import inverse_saturation, material_coordinates, material_points
-from .contact import ContactEvaluation, NodalContact
+from .contact import ContactEvaluation, NodalContact, stick_trial
+from .discrete import PatternLike, pattern_mesh, same_triangulation
 from .inertia import Inertia, InertialStep, kinetic_energy
 from .kernel import MembraneKernel
 from .linsolve import get_linear_solver
 from .motion_options import MotionOptions
 from .newton import NewtonOptions, NewtonOutcome, newton
-from .result import WearingResult
-from .steps import WearingProblem, coulomb_fixed_point
-from .wearing import ElasticFieldLike, PatternLike, element_levels, pattern_mesh, solve_wearing
+from .options import PREDICTOR_DEPTH, TRUST_RADIUS
+from .problem import WearingProblem, worn_result
+from .result import SolveInfo, WearingResult, WearingStatus
+from .steps import LoadStepEnergy, at_coulomb_limit, coulomb_fixed_point, mean_drift
+from .wearing import WearSettings, split_settings
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["MotionOptions", "MotionState", "material_coordinates", "material_points"]
 
 
 
-def _check_body(body: Any, reference: TriangulatedBody, name: str) -> TriangulatedBody:
-    if not isinstance(body, TriangulatedBody):
-        raise fail(name, "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
-    if body.triangles.shape != reference.triangles.shape or not np.array_equal(body.triangles, reference.triangles):
-        raise fail(name, f"a body with the triangulation of the first frame ({reference.n_vertices} vertices, "
-                   f"{reference.n_triangles} triangles)",
-                   f"{body.n_vertices} vertices, {body.n_triangles} triangles"
-                   + ("" if body.triangles.shape != reference.triangles.shape else " with other triangles"))
-    return body
-
-
 class MotionState:
     """The state of a worn belt between two frames of a moving body (see the module docstring).
 
-    Build it with :meth:`don`; :meth:`advance` solves the next frame and returns its
-    :class:`~supportfem.solver.result.WearingResult`. Attributes: ``body`` (the current body),
-    ``time`` [s], ``positions`` (n, 3) [m], ``slip_total`` (n,) [m] since donning, ``frame`` (the
-    index of the current frame, 0 = donned).
+    Build it with :meth:`don` (or from a solved :class:`~.problem.WearingProblem` on a
+    :class:`TriangulatedBody`); :meth:`advance` solves the next frame and returns its
+    :class:`~supportfem.solver.result.WearingResult`. Attributes: ``problem`` (the donned problem),
+    ``body`` (the current body), ``time`` [s], ``positions`` (n, 3) [m], ``slip_total`` (n,) [m]
+    since donning, ``frame`` (the index of the current frame, 0 = donned).
     """
 
-    def __init__(self, donned: WearingResult, pattern: PatternMesh, fabric: Fabric, body: TriangulatedBody,
-                 law: NormalContactLaw, level: FloatArray | None, *, time: float = 0.0,
-                 options: MotionOptions | None = None, inertia: Inertia | None = None) -> None:
+    def __init__(self, problem: WearingProblem, *, time: float = 0.0, options: MotionOptions | None = None,
+                 inertia: Inertia | None = None) -> None:
+        if not isinstance(problem, WearingProblem) or problem.result is None:
+            raise fail("problem", "a solved WearingProblem", type(problem).__name__)
+        donned = problem.result
         self.options = MotionOptions() if options is None else options
         if inertia is not None and not isinstance(inertia, Inertia):
             raise fail("inertia", "an Inertia or None", type(inertia).__name__)
         self.inertia = inertia
-        info = donned.info
-        self.mu = float(info["friction"])
-        self.h = float(info["element_size"])
-        self.kernel = MembraneKernel(pattern, fabric.law, level)
-        self.pattern = pattern
-        self.fabric = fabric
+        self.problem = problem
+        self.mu = problem.friction
+        self.h = problem.element_size
+        self.pattern = pattern = problem.pattern
+        self.fabric = fabric = problem.fabric
+        self.kernel = MembraneKernel(pattern, fabric.law, problem.kernel.level)
         n = self.kernel.n_nodes
-        if donned.positions.shape != (n, 3):
-            raise fail("donned", f"a result on the same pattern ({n} nodes)", donned.positions.shape)
-        modulus = float(fabric.law.reference_modulus)
-        self.contact = NodalContact(body, law, self.kernel.node_area, friction=self.mu,
-                                    tangential_stiffness=float(info["tangential_stiffness"]),
-                                    predictor_depth=1e-3 * self.h)
-        f_ext = np.zeros(3 * n) if donned.external_force is None else donned.external_force.ravel().copy()
-        self.problem = WearingProblem(self.kernel, self.contact, f_ext, 1e-9 * modulus * self.h)
+        body = problem.body
+        if not isinstance(body, TriangulatedBody):
+            raise fail("problem", "a problem on a TriangulatedBody", type(body).__name__)
+        self.contact = NodalContact(body, problem.law,
+                                    self.kernel.node_area, friction=self.mu,
+                                    tangential_stiffness=problem.tangential_stiffness,
+                                    predictor_depth=PREDICTOR_DEPTH * self.h)
+        f_ext = np.zeros(3 * n) if problem.external_force is None else problem.external_force.ravel().copy()
+        self.energy = LoadStepEnergy(self.kernel, self.contact, f_ext, problem.floor)
         self.mass = np.repeat(self.kernel.node_area, 3)
         self.free = np.ones(3 * n, dtype=bool)
-        self.solve = get_linear_solver(str(info["linear_solver"]))
-        self.drift_limit = float(info["drift_limit"])
-        self.body = body
+        self.solve = get_linear_solver(problem.options.linear_solver)
+        self.drift_limit = problem.drift_limit
+        self.body: TriangulatedBody = body
         self.time = float(time)
         self.frame = 0
         self.positions = np.array(donned.positions, dtype=float)
@@ -127,8 +123,8 @@ class MotionState:
         self._newton_skip = 0
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
-        anchor = self.positions.copy() if donned.friction_anchors is None else np.array(donned.friction_anchors)
-        s, ratio, touching = self._trial(self.positions, anchor, ev)
+        anchor = self.positions.copy() if problem.friction_anchors is None else np.array(problem.friction_anchors)
+        s, ratio, touching = stick_trial(self.contact, self.positions, anchor, ev, self.mu)
         full = inverse_saturation(ratio, self.contact.smoothing)
         scale = np.where(ratio > 0.0, full / np.where(ratio > 0.0, ratio, 1.0), 1.0)
         anchor = np.where(touching[:, None], self.positions - s * scale[:, None], self.positions)
@@ -143,59 +139,48 @@ class MotionState:
         fabric: Fabric,
         body: TriangulatedBody,
         *,
-        friction: float | None = None,
         element_size: float = 0.01,
-        height: float = 0.0,
-        elastic_field: ElasticFieldLike | None = None,
-        contact: NormalContactLaw | None = None,
         time: float = 0.0,
         options: MotionOptions | None = None,
         inertia: Inertia | None = None,
-        **wear_options: Any,
+        **settings: Unpack[WearSettings],
     ) -> tuple[MotionState, WearingResult]:
-        """Don the belt on ``body`` with :func:`solve_wearing` and return ``(state, donned result)``.
+        """Don the belt on ``body`` (a :class:`~.problem.WearingProblem` solved from the placement) and
+        return ``(state, donned result)``.
 
-        The arguments are those of :func:`solve_wearing` (``wear_options``: any other keyword of
-        it except ``initial_state``, ``tangential_stiffness`` and ``ends``); the donned result is
-        the one ``solve_wearing`` returns for them. ``inertia``: the frames after donning are
-        dynamic (:class:`~.inertia.Inertia`, starting at rest from the donned state), else quasi-static.
+        ``settings`` are those of :func:`~.wearing.solve_wearing` except ``initial_state``,
+        ``initial_positions``, ``tangential_stiffness`` and ``ends``; the donned result is the one
+        ``solve_wearing`` returns for them. ``options``: the frames' settings (default: the
+        settings' ``rtol``, ``accept_rtol``, ``max_iterations``, ``coulomb_rtol``, ``max_bisections``,
+        ``trust_radius`` and ``slide_fraction``, else :class:`MotionOptions`' defaults).
+        ``inertia``: the frames after donning are dynamic (:class:`~.inertia.Inertia`, starting at
+        rest from the donned state), else quasi-static.
         """
         if not isinstance(body, TriangulatedBody):
             raise fail("body", "a TriangulatedBody (a moving body shares one triangulation)", type(body).__name__)
         if not isinstance(fabric, Fabric):
             raise fail("fabric", "a supportfem Fabric", type(fabric).__name__)
-        for key in ("initial_state", "tangential_stiffness", "ends"):
-            if wear_options.get(key) is not None:
+        loose: dict[str, Any] = dict(settings)
+        for key in ("initial_state", "initial_positions", "tangential_stiffness", "ends"):
+            if loose.get(key) is not None:
                 raise fail(key, "None for a motion (closed bands on the body's own stick stiffness)",
-                           type(wear_options[key]).__name__)
+                           type(loose[key]).__name__)
+            loose.pop(key, None)
         h = check_positive(element_size, "element_size")
         pattern = pattern_mesh(band, h)
         if not pattern.closed:
             raise fail("band", "a closed band (a motion has no end conditions)", type(pattern).__name__)
-        law = default_contact(body, element_size=h, reference_modulus=float(fabric.law.reference_modulus)) \
-            if contact is None else contact
-        donned = solve_wearing(pattern, fabric, body, friction=friction, element_size=h, height=height,
-                               elastic_field=elastic_field, contact=law, **wear_options)
-        level = element_levels(pattern, elastic_field)
+        physics, load_path, wear = split_settings(loose)
+        problem = WearingProblem(pattern, fabric, body, physics=physics, element_size=h, load_path=load_path,
+                                 options=wear)
+        donned = problem.solve()
         if options is None:
             keys = ("rtol", "accept_rtol", "max_iterations", "coulomb_rtol", "max_bisections", "trust_radius",
                     "slide_fraction")
-            options = MotionOptions(**{k: wear_options[k] for k in keys if wear_options.get(k) is not None})
-        return cls(donned, pattern, fabric, body, law, level, time=time, options=options, inertia=inertia), donned
+            options = MotionOptions(**{k: loose[k] for k in keys if loose.get(k) is not None})
+        return cls(problem, time=time, options=options, inertia=inertia), donned
 
     # ------------------------------------------------------------------ friction bookkeeping
-    def _trial(self, x: FloatArray, anchor: FloatArray, ev: ContactEvaluation
-               ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
-        """Tangential stick offset ``s`` (n, 3) [m], trial ratio (n,) and the touching mask."""
-        nrm = ev.query.normal
-        d = x - anchor
-        s = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
-        limit = self.mu * ev.normal_force
-        touching = (ev.normal_force > 0.0) & (limit > 0.0)
-        ka = self.contact.kt * self.contact.area * self.contact.active
-        ratio = np.where(touching, ka * np.linalg.norm(s, axis=1) / np.where(touching, limit, 1.0), 0.0)
-        return s, ratio, touching
-
     def _store(self, anchor: FloatArray) -> None:
         """Keep anchors and positions in material coordinates of the current body."""
         self.anchor = anchor
@@ -215,7 +200,7 @@ class MotionState:
 
     def restore(self, snapshot: dict[str, Any], body: TriangulatedBody) -> None:
         """Continue from a :meth:`snapshot` taken on ``body`` (same pattern and triangulation)."""
-        body = _check_body(body, self.body, "body")
+        body = same_triangulation(body, self.body, "body")
         n = len(self.positions)
         positions = np.asarray(snapshot["positions"], dtype=float)
         if positions.shape != (n, 3):
@@ -240,11 +225,11 @@ class MotionState:
     def mechanical_energy(self) -> tuple[float, float]:
         """``(kinetic, potential)`` [J] of the current state: ``½ vᵀ M v`` and membrane + contact −
         external work (the quasi-static problem's energy, with the current anchors)."""
-        step, self.problem.inertia = self.problem.inertia, None
+        step, self.energy.inertia = self.energy.inertia, None
         try:
-            energy = self.problem.evaluate(self.positions.ravel(), tangent=False, first=False)[0]
+            energy = self.energy.evaluate(self.positions.ravel(), tangent=False, first=False)[0]
         finally:
-            self.problem.inertia = step
+            self.energy.inertia = step
         return kinetic_energy(self.inertial_mass, self.velocity.ravel()), energy
 
     def _inertial_step(self, dt: float) -> InertialStep | None:
@@ -265,7 +250,7 @@ class MotionState:
     # ------------------------------------------------------------------ stepping
     def _opts(self) -> NewtonOptions:
         o = self.options
-        trust = 0.25 * self.h if o.trust_radius is None else o.trust_radius
+        trust = TRUST_RADIUS * self.h if o.trust_radius is None else o.trust_radius
         return NewtonOptions(rtol=o.rtol, max_iterations=o.max_iterations, accept_rtol=o.accept_rtol,
                              line_search="residual" if self.mu > 0 else "energy", predictor=False,
                              max_step=trust if self.mu > 0 and np.isfinite(trust) else None)
@@ -281,29 +266,16 @@ class MotionState:
         self.contact.friction = self.mu
 
         def drift(xf: FloatArray) -> str:
-            ev = self.problem.last
-            if ev is None:
-                return ""
-            touching = ev.normal_force > 0.0
-            if not np.any(touching):
-                return ""
-            d = xf.reshape(-1, 3)[touching] - carried[touching]
-            nrm = ev.query.normal[touching]
-            t = d - np.einsum("ij,ij->i", d, nrm)[:, None] * nrm
-            return "sliding" if float(np.linalg.norm(t.mean(axis=0))) > self.drift_limit else ""
+            return "sliding" if mean_drift(self.energy.last, xf, carried) > self.drift_limit else ""
 
         out = self._solve_frame(start.ravel().copy(), drift)
         if out.converged:
             return "converged", out.x, out.iterations, out.history
         if out.reason == "sliding":
             return "sliding", out.x, out.iterations, out.history
-        ev = self.problem.last
-        if self.mu > 0.0 and ev is not None:
-            touching = ev.normal_force > 0.0
-            slipping = touching & ~ev.stick
-            if np.any(touching) and np.count_nonzero(slipping) >= self.options.slide_fraction * np.count_nonzero(
-                    touching):
-                return "sliding", out.x, out.iterations, out.history
+        ev = self.energy.last
+        if self.mu > 0.0 and ev is not None and at_coulomb_limit(ev, self.options.slide_fraction):
+            return "sliding", out.x, out.iterations, out.history
         return "failed", out.x, out.iterations, out.history
 
     def _solve_frame(self, x0: FloatArray, drift: Callable[[FloatArray], str]) -> NewtonOutcome:
@@ -313,27 +285,27 @@ class MotionState:
         if o.frame_solver == "auto" and self._newton_skip > 0:
             self._newton_skip -= 1
         if self.mu > 0.0 and use_newton:
-            first = newton(self.problem, x0, free=self.free, mass=self.mass, solve=self.solve,
+            first = newton(self.energy, x0, free=self.free, mass=self.mass, solve=self.solve,
                            options=replace(opts, max_iterations=o.newton_iterations, stall_iterations=4), stop=drift)
             if first.converged or first.reason == "sliding":
                 return first
             self._newton_skip = o.newton_backoff
-            fp = coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+            fp = coulomb_fixed_point(self.energy, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
                                      self.mu)
             return NewtonOutcome(fp.x, fp.converged, first.iterations + fp.iterations, first.history + fp.history,
                                  fp.reason)
-        return coulomb_fixed_point(self.problem, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
+        return coulomb_fixed_point(self.energy, x0, self.free, self.mass, self.solve, opts, drift, o.coulomb_rtol,
                                    self.mu)
 
     def _commit(self, target: TriangulatedBody, x: FloatArray) -> tuple[ContactEvaluation, FloatArray]:
         """Accept ``x`` on ``target``: slip the nodes beyond their bound; returns the evaluation and
         the slip (n,) [m] of this step."""
         xs = x.reshape(-1, 3)
-        self.problem.evaluate(x, tangent=False, first=False)
-        ev = self.problem.last
+        self.energy.evaluate(x, tangent=False, first=False)
+        ev = self.energy.last
         assert ev is not None and self.contact.anchor is not None
         anchor = self.contact.anchor
-        s, ratio, touching = self._trial(xs, anchor, ev)
+        s, ratio, touching = stick_trial(self.contact, xs, anchor, ev, self.mu)
         bound = np.maximum(1.0, self.ratio)
         slips = touching & (ratio > bound)
         new = anchor.copy()
@@ -358,7 +330,7 @@ class MotionState:
         then left where the solve stopped). Raises :class:`ConvergenceError` naming the frame and
         time when the frame cannot be solved after all bisections (the state is unchanged).
         """
-        target = _check_body(body, self.body, "body")
+        target = same_triangulation(body, self.body, "body")
         t = check_real(time, "time")
         if not t > self.time:
             raise fail("time", f"a time after the current one ({self.time:g} s)", time)
@@ -367,13 +339,13 @@ class MotionState:
         done, queue, bisections = 0.0, [1.0], 0
         iterations, history = 0, []
         slip = np.zeros(len(self.positions))
-        status = "converged"
+        status: WearingStatus = "converged"
         ev: ContactEvaluation | None = None
         previous = self.body
         while queue:
             s = queue[0]
             sub = target if s == 1.0 else previous.with_vertices(v0 + s * dv, check=False)
-            self.problem.inertia = step = self._inertial_step((s - done) * (t - self.time))
+            self.energy.inertia = step = self._inertial_step((s - done) * (t - self.time))
             outcome, x, its, hist = self._attempt(sub)
             iterations += its
             history.extend(hist)
@@ -393,8 +365,8 @@ class MotionState:
                     self.body = sub
                     self.positions = x.reshape(-1, 3).copy()
                     self.contact.body = sub
-                    self.problem.evaluate(x, tangent=False, first=False)
-                    ev = self.problem.last
+                    self.energy.evaluate(x, tangent=False, first=False)
+                    ev = self.energy.last
                     break
                 raise ConvergenceError(
                     f"The belt could not be solved at frame {self.frame + 1} (t = {t:g} s): Newton failed "
@@ -405,7 +377,7 @@ class MotionState:
                     "body does not move through the belt.")
             bisections += 1
             queue.insert(0, 0.5 * (done + s))
-        self.problem.inertia = None
+        self.energy.inertia = None
         self.time = t
         self.frame += 1
         self.iterations += iterations
@@ -419,25 +391,12 @@ class MotionState:
             extra["kinetic_energy"] = kinetic_energy(self.inertial_mass, self.velocity.ravel())
         return self._result(ev, status, iterations, history, extra)
 
-    def _result(self, ev: ContactEvaluation, status: str, iterations: int, history: Sequence[float],
+    def _result(self, ev: ContactEvaluation, status: WearingStatus, iterations: int, history: Sequence[float],
                 extra: dict[str, Any]) -> WearingResult:
-        xs = self.positions
-        kernel = self.kernel
-        cur_area = kernel.current_node_area(xs)
-        pressure = np.where(cur_area > 0, ev.normal_force / cur_area, 0.0)
         if status == "converged" and not np.any(ev.normal_force > 0.0):
             status = "no contact"
-        lam, tension, state = kernel.principal_response(xs)
-        pattern = self.pattern
-        return WearingResult(
-            status=status, iterations=iterations, pattern_coords=pattern.points, positions=xs.copy(),
-            triangles=pattern.triangles, pressure=pressure,
-            contact_force=ev.normal_force[:, None] * ev.query.normal + ev.friction_force,
-            normals=ev.query.normal.copy(), gap=ev.query.gap.copy(), in_contact=ev.normal_force > 0.0,
-            current_area=cur_area, reference_area=kernel.node_area.copy(), slip=self.slip_total.copy(),
-            body_points=ev.query.closest.copy(), element_state=state, element_stretch=lam,
-            element_tension=tension, element_zones=pattern.zones.copy(),
-            external_force=self.problem.f_ext.reshape(-1, 3).copy(), friction_anchors=self.friction_anchors,
-            zone_names=tuple(pattern.zone_names), residual_history=list(history), load_steps=1,
-            info={"friction": self.mu, "element_size": self.h, "drift_limit": self.drift_limit, **extra},
-        )
+        info = SolveInfo(friction=self.mu, element_size=self.h, drift_limit=self.drift_limit, **extra)
+        return worn_result(self.kernel, self.pattern, self.positions, ev, status=status, iterations=iterations,
+                           history=list(history), load_steps=1, slip=self.slip_total.copy(),
+                           external_force=self.energy.f_ext.reshape(-1, 3).copy(),
+                           friction_anchors=self.friction_anchors, info=info)
