@@ -148,7 +148,7 @@ def test_undamped_frictionless_newmark_conserves_the_belts_energy(breathing: dic
     _, frames, energy = _breathe(Inertia(), 40)
     oscillation = energy[0] - float(breathing["energy"])  # type: ignore[arg-type]
     assert oscillation > 0.0
-    kinetic = np.array([f.info["kinetic_energy"] for f in frames])
+    kinetic = np.array([f.info.kinetic_energy for f in frames])
     assert np.max(kinetic) > 0.5 * oscillation  # it does oscillate
     assert np.max(np.abs(energy - energy[0])) <= 1e-5 * oscillation
 
@@ -206,7 +206,7 @@ def test_a_bisected_frame_is_two_time_steps_of_half_the_length(monkeypatch: pyte
     one, _ = MotionState.don(_band(), FABRIC, small, inertia=Inertia(), **KW)
     monkeypatch.setattr(MotionState, "_attempt", attempt)
     frame = one.advance(big, DT)
-    assert frame.info["bisections"] == 1 and failed
+    assert frame.info.bisections == 1 and failed
     # to the solves' tolerance (measured 2e-14 m against a motion of 5e-7 m); v = 2d/Δt' − v_n on steps of Δt/2
     tol = 1e-12
     np.testing.assert_allclose(one.positions, two.positions, rtol=0.0, atol=tol)
@@ -224,7 +224,7 @@ def test_a_body_at_rest_keeps_the_worn_belt_at_rest() -> None:
     assert res.status == "completed"
     x0 = res.frames[0].positions
     assert max(float(np.max(np.abs(f.positions - x0))) for f in res.frames) <= 1e-9
-    assert max(f.info["kinetic_energy"] for f in res.frames[1:]) <= 1e-20
+    assert max(f.info.kinetic_energy for f in res.frames[1:]) <= 1e-20
 
 
 def test_a_dynamic_run_resumes_with_its_velocity_and_never_mixes_with_a_quasi_static_one(
@@ -252,7 +252,7 @@ def test_a_dynamic_run_resumes_with_its_velocity_and_never_mixes_with_a_quasi_st
     assert len(resumed.frames) == 5
     # frames 3 and 4 depend on the velocity of frame 2 (the belt is mid-swing)
     np.testing.assert_allclose(resumed.frames[-1].positions, whole.frames[-1].positions, rtol=0.0, atol=1e-13)
-    assert resumed.frames[-1].info["kinetic_energy"] == pytest.approx(whole.frames[-1].info["kinetic_energy"],
+    assert resumed.frames[-1].info.kinetic_energy == pytest.approx(whole.frames[-1].info.kinetic_energy,
                                                                       rel=1e-9)
     with pytest.raises(sf.JournalMismatchError, match="inertia"):
         sf.solve_motion(_band(), FABRIC, bodies, journal=path, **{**kw, "inertia": False})  # type: ignore[arg-type]

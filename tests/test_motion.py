@@ -76,7 +76,7 @@ def test_rigid_motion_carries_the_belt() -> None:
         assert np.max(np.abs(frame.pressure - p0)) <= 1e-6 * np.max(p0), k
         np.testing.assert_allclose(frame.positions, res.frames[0].positions @ rot.T + shift, atol=1e-9)
         if k:
-            assert np.max(frame.info["slip_increment"]) <= 1e-9
+            assert np.max(frame.info.slip_increment) <= 1e-9
             assert np.max(frame.slip - res.frames[0].slip) <= 1e-9
 
 
@@ -92,7 +92,7 @@ def test_a_turning_cylinder_drags_a_sticking_belt() -> None:
     x0, x1 = res.frames[0].positions, res.frames[-1].positions
     assert _mean_turn(x0, x1) == pytest.approx(10.0, abs=1e-9)
     np.testing.assert_allclose(x1, x0 @ _rz(np.deg2rad(10.0)).T, atol=1e-9)
-    assert max(float(np.max(f.info["slip_increment"])) for f in res.frames[1:]) <= 1e-9
+    assert max(float(np.max(f.info.slip_increment)) for f in res.frames[1:]) <= 1e-9
     p0 = res.frames[0].pressure
     assert np.max(np.abs(res.frames[-1].pressure - p0)) <= 1e-6 * np.max(p0)
     assert np.all(res.metrics["slipping_fraction"] == 0.0)
