@@ -175,7 +175,7 @@ def test_pardiso_matrix_types() -> None:
 def test_pardiso_blocktime_is_set_per_call_and_restored() -> None:
     """The OpenMP blocktime is the solver's only inside its calls: the process keeps its own
     setting, and the results do not depend on it (to round-off)."""
-    from supportfem.solver.linsolve import _intel_openmp
+    from supportfem.solver.pardiso import _intel_openmp
 
     a = _laplacian_2d(30)
     b = np.ones(a.shape[0])
@@ -301,14 +301,14 @@ def test_nd_solver_reuses_pattern_and_fails_on_singular() -> None:
 
 
 def test_auto_ordering_takes_nested_dissection_for_large_systems(monkeypatch: pytest.MonkeyPatch) -> None:
-    import supportfem.solver.linsolve as linsolve
+    import supportfem.solver.superlu as superlu
 
     a = _ring_strip(8, 60)
     b = np.cos(np.arange(a.shape[0]))
     small = SuperLUSolver()
     small(a, b)
     assert small.ordering == "auto" and not np.array_equal(small._perm, nested_dissection_ordering(a))
-    monkeypatch.setattr(linsolve, "ND_MIN_DOFS", a.shape[0])
+    monkeypatch.setattr(superlu, "ND_MIN_DOFS", a.shape[0])
     large = SuperLUSolver()
     x = large(a, b)
     assert np.array_equal(large._perm, nested_dissection_ordering(a))
