@@ -32,6 +32,7 @@ __all__ = [
     "MeshReadError",
     "MissingDependencyError",
     "NonFiniteError",
+    "PerformanceWarning",
     "SupportFemError",
     "SupportFemWarning",
     "UnknownNameError",
@@ -158,3 +159,10 @@ class SupportFemWarning(UserWarning):
 
 class ExtrapolationWarning(SupportFemWarning):
     """A tensile curve was evaluated beyond its measured strain range."""
+
+
+class PerformanceWarning(SupportFemWarning):
+    """A solve runs on a slow code path; installing an extra or choosing an option makes it faster.
+
+    Results are not affected, only the time they take (see :mod:`supportfem.solver.performance`).
+    """

@@ -25,7 +25,7 @@ A large problem on SuperLU while pypardiso is not installed emits one
 
 from __future__ import annotations
 
-from typing import Final, Literal, overload
+from typing import Final, Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -96,15 +96,7 @@ def resolve_linear_solver(name: str) -> Literal["superlu", "pardiso", "pyamg"]:
     return checked  # type: ignore[return-value]
 
 
-@overload
-def get_linear_solver(name: LinearSolverName) -> LinearSolver: ...
-
-
-@overload
-def get_linear_solver(name: str) -> LinearSolver: ...
-
-
-def get_linear_solver(name: str) -> LinearSolver:
+def get_linear_solver(name: LinearSolverName) -> LinearSolver:
     """A new solver ``solve(A, b) -> x`` called ``name`` (one of :data:`LINEAR_SOLVERS`).
 
     Parameters

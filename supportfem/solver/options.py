@@ -16,7 +16,7 @@ from typing import Literal
 import numpy as np
 
 from .._validation import check_choice, check_int, check_positive, check_real, fail
-from .linsolve import LINEAR_SOLVERS, LinearSolverName
+from .linsolve import DEFAULT_LINEAR_SOLVER, LINEAR_SOLVERS, LinearSolverName
 
 __all__ = [
     "ACCEPT_RTOL",
@@ -67,8 +67,10 @@ INTERMEDIATE_RTOL = 1e-5
 MAX_ITERATIONS = 60
 #: relative change of the Coulomb limits μ A p below which the frozen-limit fixed point has converged
 COULOMB_RTOL = 1e-6
-#: the direct sparse solver: robust for the indefinite shifted tangents of slack and sliding belts
-LINEAR_SOLVER: LinearSolverName = "superlu"
+#: a direct sparse solver (robust for the indefinite shifted tangents of slack and sliding belts):
+#: PARDISO where pypardiso is installed (the ``fast`` extra), else SuperLU — see
+#: :data:`~supportfem.solver.linsolve.DEFAULT_LINEAR_SOLVER`
+LINEAR_SOLVER: LinearSolverName = DEFAULT_LINEAR_SOLVER
 #: trust radius of a frictional Newton step as a fraction of h: a step along a nearly free sliding
 #: mode is kept within the element it starts in
 TRUST_RADIUS = 0.25

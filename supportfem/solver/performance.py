@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import warnings
 
-from ..errors import SupportFemWarning
+from ..errors import PerformanceWarning
 
 __all__ = ["LARGE_PROBLEM_DOFS", "PerformanceWarning", "warn_once"]
 
@@ -26,10 +26,6 @@ __all__ = ["LARGE_PROBLEM_DOFS", "PerformanceWarning", "warn_once"]
 LARGE_PROBLEM_DOFS = 30_000
 
 _warned: set[str] = set()
-
-
-class PerformanceWarning(SupportFemWarning):
-    """A solve runs on a slow code path; installing an extra or choosing an option makes it faster."""
 
 
 def warn_once(reason: str, message: str, *, stacklevel: int = 3) -> bool:

@@ -45,6 +45,7 @@ from ..materials.fabric import Fabric
 from .contact import ContactEvaluation, NodalContact
 from .discrete import PatternLike, check_ends, element_levels, end_conditions, pattern_mesh
 from .kernel import MembraneKernel
+from .linsolve import resolve_linear_solver
 from .load_path import run_load_path
 from .options import DEFAULT_CONTINUATION, FORCE_FLOOR, PREDICTOR_DEPTH, LoadPath, WearingOptions
 from .placement import place_on_body
@@ -224,7 +225,7 @@ class WearingProblem:
         info = SolveInfo(
             friction=self.friction, element_size=self.element_size, height=self.physics.height,
             penalty_stiffness=self.penalty_stiffness, tangential_stiffness=self.tangential_stiffness,
-            contact_law=type(self.law).__name__, linear_solver=self.options.linear_solver,
+            contact_law=type(self.law).__name__, linear_solver=resolve_linear_solver(self.options.linear_solver),
             drift_limit=self.drift_limit, donning="held" if held else "free",
             settle_residual=run.settle_residual, final_residual=final_residual, final_step=final_step)
         xs = run.x.reshape(-1, 3)
