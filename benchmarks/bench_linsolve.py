@@ -55,40 +55,40 @@ def _recording(store: Systems) -> Callable[[str], Any]:
 
 def _comparison_solve(element_size: float, resolution: float, get_solver: Callable[[str], Any] | None) -> Any:
     import supportfem as sf
-    import supportfem.solver.wearing as wearing
+    import supportfem.solver.load_path as load_path
     from supportfem.study import default_designs
 
     torso = sf.PregnantTorso(gestational_week=30, height=1.63, mass=65, resolution=resolution)
     design = default_designs(torso)["uniform"]
     body = torso.posed("standing")
-    saved = wearing.get_linear_solver
+    saved = load_path.get_linear_solver
     if get_solver is not None:
-        wearing.get_linear_solver = get_solver  # type: ignore[assignment]
+        load_path.get_linear_solver = get_solver  # type: ignore[assignment]
     try:
         t0 = time.process_time()
         res = sf.solve_wearing(design.pattern, design.fabric, body, element_size=element_size,
-                               **design.wear_kwargs(body))
+                               physics=design.physics(body))
         return res, time.process_time() - t0
     finally:
-        wearing.get_linear_solver = saved
+        load_path.get_linear_solver = saved
 
 
 def _wrap(n_triangles: int, get_solver: Callable[[str], Any]) -> None:
     import supportfem as sf
-    import supportfem.solver.wearing as wearing
+    import supportfem.solver.load_path as load_path
 
     a, b = 0.17, 0.13
     length = sf.bodies.ellipse_perimeter(a, b) / 1.2
     width = 0.10
     h = float(np.sqrt(2 * length * width / n_triangles))
     curve = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
-    saved = wearing.get_linear_solver
-    wearing.get_linear_solver = get_solver  # type: ignore[assignment]
+    saved = load_path.get_linear_solver
+    load_path.get_linear_solver = get_solver  # type: ignore[assignment]
     try:
         sf.solve_wearing(sf.Band(length=length, width=width), sf.Fabric.isotropic(curve, poisson=0.3),
                          sf.EllipticCylinder(a=a, b=b), friction=0.0, element_size=h, linear_solver="superlu")
     finally:
-        wearing.get_linear_solver = saved
+        load_path.get_linear_solver = saved
 
 
 class FreshMMD:
