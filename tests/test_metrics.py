@@ -20,9 +20,11 @@ from supportfem.metrics import (
     frame_comfort,
     frame_metrics,
     indentation_displacement,
+    lumped_areas,
     mean_pressure,
     mean_pressure_gradient,
     mean_slip,
+    node_zone_weights,
     peak_pressure,
     pressure_comfort_band,
     pressure_dispersion,
@@ -40,7 +42,6 @@ from supportfem.metrics import (
     support_force_from_nodal_forces,
     zone_metrics,
 )
-from supportfem.metrics._surface import lumped_areas, node_zone_weights
 from supportfem.solver.result import WearingResult
 
 # -- fixtures --------------------------------------------------------------------------------

@@ -10,7 +10,8 @@ import pytest
 from supportfem.bodies.analytic import Body
 from supportfem.bodies.triangulated import TriangulatedBody
 from supportfem.errors import InvalidInputError
-from supportfem.query._closest import _dist2, point_triangle
+from supportfem.query import point_triangle
+from supportfem.query._closest import _dist2  # the distance-only kernel, checked against the same oracle
 
 # ---------------------------------------------------------------------- helpers
 

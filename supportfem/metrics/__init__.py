@@ -15,6 +15,7 @@ Pure functions of explicit arrays (SI units) plus thin wrappers that read a
 The formulas, units and default parameters are tabulated in ``docs/metrics.md``.
 """
 
+from ._surface import lumped_areas, node_zone_weights
 from .comfort import (
     BANDS,
     ComfortParameters,
@@ -66,10 +67,12 @@ __all__ = [
     "frame_comfort",
     "frame_metrics",
     "indentation_displacement",
+    "lumped_areas",
     "mask_from_body_region",
     "mean_pressure",
     "mean_pressure_gradient",
     "mean_slip",
+    "node_zone_weights",
     "peak_pressure",
     "pressure_comfort_band",
     "pressure_dispersion",
