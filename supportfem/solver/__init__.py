@@ -2,10 +2,16 @@
 
 :class:`WearingProblem` is a worn belt set up once (physics, load path, options) and solved, moved
 to a new body and solved again; :func:`solve_wearing` is its one-call form; :class:`MotionState`
-carries a solved problem through the frames of a moving body.
+carries a solved problem through the frames of a moving body. The physics record and the end
+conditions (:class:`~supportfem.design.WearingPhysics`, :class:`~supportfem.design.EndLoad`,
+:class:`~supportfem.design.Clamp`, ``Donning``) belong to :mod:`supportfem.design` and are importable
+from here as well.
 """
 
-from ..design.wearing import Clamp, Donning, EndLoad, WearingPhysics
+from ..design.wearing import Clamp as Clamp
+from ..design.wearing import Donning as Donning
+from ..design.wearing import EndLoad as EndLoad
+from ..design.wearing import WearingPhysics as WearingPhysics
 from ..materials.default_contact import default_contact
 from .contact import NodalContact
 from .inertia import Inertia
@@ -21,9 +27,6 @@ from .wearing import WearSettings, solve_wearing
 
 __all__ = [
     "LINEAR_SOLVERS",
-    "Clamp",
-    "Donning",
-    "EndLoad",
     "Inertia",
     "LoadPath",
     "MembraneKernel",
@@ -35,7 +38,6 @@ __all__ = [
     "SolveInfo",
     "WearSettings",
     "WearingOptions",
-    "WearingPhysics",
     "WearingProblem",
     "WearingResult",
     "WearingStatus",

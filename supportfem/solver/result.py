@@ -49,9 +49,9 @@ class SolveInfo:
     donning
         ``"held"`` or ``"free"``: how the band was put on.
     settle_residual
-        max |r| [N] of the settled (donned) state, friction's reference (NaN unless held).
+        ``max |r|`` [N] of the settled (donned) state, friction's reference (NaN unless held).
     final_residual
-        max |r| of the returned state relative to the force scale, with Coulomb's law itself
+        ``max |r|`` of the returned state relative to the force scale, with Coulomb's law itself
         (≤ ``rtol`` + round-off, or ``accept_rtol``; with friction also ≤ ``coulomb_rtol`` of the limits).
     final_step
         How the last load step ended (:data:`FinalStep`).
