@@ -69,6 +69,8 @@ class SurfaceQueries(SurfaceGeometry):
             (n, 3) query points [m].
         hint
             (n,) faces returned by a previous call for nearby points (warm start).
+            A call with the same points, hint and ``curvature`` as the previous call returns
+            (a copy of) the previous answer without searching again.
         curvature
             Compute ``hessian`` (n, 3, 3) [1/m]; ``False`` saves time and returns ``None``.
 
@@ -79,13 +81,19 @@ class SurfaceQueries(SurfaceGeometry):
             interpolated unit normal, ``closest`` = ``x − gap·normal`` (n, 3) [m] (the foot on the
             smoothed surface), ``hessian``, ``face`` (n,) and ``barycentric`` (n, 3) of the foot.
         """
-        hit = self.closest_facets(points, hint=hint)
-        x = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 3).T)
+        pts = check_array(points, "points", shape=(None, 3))
+        h = None if hint is None else check_array(hint, "hint", shape=(len(pts),), dtype=np.int64)
+        key = (pts.tobytes(), None if h is None else h.tobytes(), bool(curvature))
+        last = self._cache.get("last_query")
+        if last is not None and last[0] == key:
+            return _copied(last[1])
+        hit = self.closest_facets(pts, hint=h)
+        x = np.ascontiguousarray(pts.T)
         gap, nrm, closest, hess, bary, face = smooth_query(
             x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
             self.topology.neighbors,
         )
-        return SurfaceQuery(
+        out = SurfaceQuery(
             gap=gap,
             normal=nrm,
             closest=closest,
@@ -93,6 +101,10 @@ class SurfaceQueries(SurfaceGeometry):
             face=face,
             barycentric=bary,
         )
+        # a solver asks again at the same state (a line search's accepted trial, the commit of a
+        # converged step): the answer of the last call is kept and handed out as a copy
+        self._cache["last_query"] = (key, _copied(out))
+        return out
 
     _phong_iterations = 6
 
@@ -159,3 +171,13 @@ class SurfaceQueries(SurfaceGeometry):
         if self.tissue_thickness is None:
             return None
         return self.vertex_field_at(query, self.tissue_thickness)
+
+
+def _copied(q: SurfaceQuery) -> SurfaceQuery:
+    """A copy of ``q`` whose arrays share no memory with it."""
+    return SurfaceQuery(
+        gap=q.gap.copy(), normal=q.normal.copy(), closest=q.closest.copy(),
+        hessian=None if q.hessian is None else q.hessian.copy(),
+        face=None if q.face is None else q.face.copy(),
+        barycentric=None if q.barycentric is None else q.barycentric.copy(),
+    )

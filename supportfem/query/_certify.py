@@ -55,7 +55,7 @@ import numpy as np
 from .._typing import BoolArray, FloatArray, IntArray
 from ._bounds import _dot, _edge_ratio_min, _limit, _separation
 from ._index_data import IndexData
-from ._kernels import _dist2
+from ._kernels import _dist2, workers
 from ._rings import FaceRings
 
 __all__ = ["IndexData", "LocalCertificate"]
@@ -174,7 +174,8 @@ class LocalCertificate:
         q = np.zeros((len(face), 4))
         q[:, :3] = (self.centroid[:, face] + sg * big_r * nrm).T
         k = min(k, idx.n_samples)
-        dist, smp = idx.tree.query(q, k=k, distance_upper_bound=float(thr.max()), workers=-1)
+        dist, smp = idx.tree.query(q, k=k, distance_upper_bound=float(thr.max()),
+                                   workers=workers(len(q)))
         dist = dist.reshape(len(face), k)
         smp = smp.reshape(len(face), k)
         near = dist < thr[:, None]

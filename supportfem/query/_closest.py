@@ -45,7 +45,7 @@ from scipy.spatial import cKDTree
 from .._typing import BoolArray, FloatArray, IntArray
 from ._certify import LocalCertificate
 from ._hintgrid import HintGrid
-from ._kernels import _dist2, point_triangle
+from ._kernels import _dist2, point_triangle, workers
 
 __all__ = ["ClosestPointIndex", "FacetHit", "point_triangle"]
 
@@ -232,7 +232,7 @@ class ClosestPointIndex:
         k = min(k, self.n_samples)
         q = np.zeros((len(todo), 4))
         q[:, :3] = x[:, todo].T
-        dist, smp = self.tree.query(q, k=k, workers=-1)
+        dist, smp = self.tree.query(q, k=k, workers=workers(len(q)))
         power = (dist.reshape(len(todo), k) ** 2) - self.lift_w
         smp = smp.reshape(len(todo), k)
         complete = k == self.n_samples
@@ -252,7 +252,7 @@ class ClosestPointIndex:
         q = np.zeros((len(todo), 4))
         q[:, :3] = x[:, todo].T
         rad = np.sqrt(best.d2[todo] + self.tol2 + self.lift_w) * (1.0 + 1e-12)
-        lists = self.tree.query_ball_point(q, rad, workers=-1)
+        lists = self.tree.query_ball_point(q, rad, workers=workers(len(q)))
         counts = np.array([len(item) for item in lists], dtype=np.int64)
         if counts.sum() == 0:
             return

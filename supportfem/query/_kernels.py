@@ -102,3 +102,11 @@ def _dist2(x: FloatArray, pre: FloatArray) -> FloatArray:
     np.minimum(best, ap2 - 2.0 * d1 + aa - t * (2.0 * num - t * q), out=best)
     out: FloatArray = np.where(inside, plane, best)
     return out
+
+
+_PARALLEL = 4096  # query points from which a tree search uses every core (below, the threads cost more)
+
+
+def workers(n: int) -> int:
+    """Threads for a k-d tree search of ``n`` points (the answers do not depend on it)."""
+    return -1 if n >= _PARALLEL else 1
