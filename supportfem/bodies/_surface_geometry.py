@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike
 
 from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_int, check_real, fail
-from ..query._smooth import vertex_normals
+from ..query._smooth import corner_pairs, vertex_normals
 from ._meshinput import frozen as _frozen
 from ._sections import polygon_area, resample_from_back, section_loops
 from ._selfintersect import count_self_intersections
@@ -106,12 +106,20 @@ class SurfaceGeometry:
         a, b, c = self._corners()
         return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
 
+    def _normals(self) -> None:
+        """Fill the vertex and corner normals of the cache (one pass computes both)."""
+        if "corner_pairs" not in self._cache:  # topology only: a body on moved vertices keeps it
+            self._cache["corner_pairs"] = tuple(_frozen(a) for a in corner_pairs(self.triangles, self.n_vertices))
+        vn, cn = vertex_normals(self.vertices, self.triangles, self.face_normals, self.crease_angle,
+                                self._cache["corner_pairs"])
+        self._cache["vnormals"] = _frozen(vn)
+        self._cache["cnormals"] = _frozen(cn)
+
     @property
     def vertex_normals(self) -> FloatArray:
         """(n_vertices, 3) angle-weighted unit vertex normals (cached)."""
         if "vnormals" not in self._cache:
-            nrm, _ = vertex_normals(self.vertices, self.triangles, self.face_normals, self.crease_angle)
-            self._cache["vnormals"] = _frozen(nrm)
+            self._normals()
         out: FloatArray = self._cache["vnormals"]
         return out
 
@@ -119,8 +127,7 @@ class SurfaceGeometry:
     def corner_normals(self) -> FloatArray:
         """(n_triangles, 3, 3) normal of each triangle corner, averaged only across non-crease edges."""
         if "cnormals" not in self._cache:
-            _, cn = vertex_normals(self.vertices, self.triangles, self.face_normals, self.crease_angle)
-            self._cache["cnormals"] = _frozen(cn)
+            self._normals()
         out: FloatArray = self._cache["cnormals"]
         return out
 

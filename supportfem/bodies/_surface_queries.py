@@ -32,7 +32,10 @@ class SurfaceQueries(SurfaceGeometry):
 
     def _index(self) -> ClosestPointIndex:
         if "index" not in self._cache:
-            self._cache["index"] = ClosestPointIndex(self.vertices, self.triangles, self.topology.neighbors)
+            # the sample topology of a body with the same triangles (with_vertices) is taken over
+            # when the subdivision levels agree
+            self._cache["index"] = ClosestPointIndex(self.vertices, self.triangles, self.topology.neighbors,
+                                                     samples=self._cache.get("sample_topology"))
         idx: ClosestPointIndex = self._cache["index"]
         return idx
 

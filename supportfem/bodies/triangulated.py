@@ -38,6 +38,7 @@ from .._typing import FloatArray, IntArray
 from .._validation import check_array, check_int, check_positive, check_real, fail
 from ..errors import InvalidInputError
 from ..materials.tissue import SoftTissueContact
+from ..query._smooth import corner_pairs
 from ._bodyfile import read_body_file
 from ._meshfile import write_surface
 from ._meshinput import MAX_COORDINATE, checked_landmarks, checked_regions, checked_thickness, checked_triangles
@@ -80,7 +81,17 @@ class TriangulatedBody(SurfaceQueries):
         not averaged (keeps the side of a capped cylinder exactly radial).
     phong_factor
         Shape factor ``α`` of the Phong patch (0 = flat facets).
+
+    Notes
+    -----
+    ``_shared`` is internal (:meth:`with_vertices`): the data of a body with the same triangles
+    that depend on the triangles only — :attr:`topology`, the corner pairs of the vertex normals,
+    the sample topology of the closest-point index and its face rings — taken over instead of
+    computed again; everything that depends on the vertex positions is computed for the new body.
     """
+
+    #: cache entries that depend on the triangles only (carried to a body on moved vertices)
+    _TOPOLOGY_KEYS = ("corner_pairs", "sample_topology")
 
     def __init__(
         self,
@@ -95,6 +106,7 @@ class TriangulatedBody(SurfaceQueries):
         check: bool = True,
         crease_angle: float = 60.0,
         phong_factor: float = 0.5,
+        _shared: Mapping[str, Any] | None = None,
     ) -> None:
         v = check_array(vertices, "vertices", shape=(None, 3), min_len=4)
         far = np.flatnonzero(np.max(np.abs(v), axis=1) > MAX_COORDINATE)
@@ -119,7 +131,10 @@ class TriangulatedBody(SurfaceQueries):
                        tissue)
         self._tissue = tissue
         self._cache: dict[str, Any] = {}
-        self.topology = Topology(t, len(v))
+        shared = {} if _shared is None else dict(_shared)
+        topology = shared.pop("topology", None)
+        self.topology = topology if isinstance(topology, Topology) else Topology(t, len(v))
+        self._cache.update({k: shared[k] for k in self._TOPOLOGY_KEYS if k in shared})
         if check:
             self._check()
 
@@ -180,7 +195,10 @@ class TriangulatedBody(SurfaceQueries):
         """Same topology and metadata on moved vertices (a new posture).
 
         Landmarks are carried along: each keeps its barycentric position on its closest
-        triangle and its offset along that triangle's normal.
+        triangle and its offset along that triangle's normal. What depends on the triangles only
+        (the edge topology, the vertex-normal corner pairs, the sample topology and face rings of
+        the closest-point index) is taken over, not recomputed; the answers of the new body's
+        queries are those of a body built from scratch on the same vertices.
         """
         v = check_array(new_vertices, "new_vertices", shape=(self.n_vertices, 3))
         marks: dict[str, FloatArray] = {}
@@ -195,7 +213,17 @@ class TriangulatedBody(SurfaceQueries):
             nrm /= np.linalg.norm(nrm, axis=1)[:, None]
             new = np.einsum("ni,nik->nk", hit.barycentric, v[tri]) + offset[:, None] * nrm
             marks = {k: new[i] for i, k in enumerate(names)}
-        return self._replace(vertices=v, landmarks=marks, check=check)
+        return self._replace(vertices=v, landmarks=marks, check=check, _shared=self._topology_data())
+
+    def _topology_data(self) -> dict[str, Any]:
+        """The data of this body that depend on its triangles only (see :meth:`with_vertices`)."""
+        if "corner_pairs" not in self._cache:  # built once here, then shared by every moved copy
+            self._cache["corner_pairs"] = tuple(_frozen(a) for a in corner_pairs(self.triangles, self.n_vertices))
+        data: dict[str, Any] = {k: self._cache[k] for k in self._TOPOLOGY_KEYS if k in self._cache}
+        if "index" in self._cache:
+            data["sample_topology"] = self._cache["index"].sample_topology
+        data["topology"] = self.topology
+        return data
 
     def translated(self, shift: ArrayLike) -> TriangulatedBody:
         """Deprecated: the body moved by ``shift`` (3,) [m]; use :meth:`with_vertices`.

@@ -46,6 +46,7 @@ from .._typing import BoolArray, FloatArray, IntArray
 from ._certify import LocalCertificate
 from ._hintgrid import HintGrid
 from ._kernels import _dist2, point_triangle, workers
+from ._sampling import SampleTopology, subdivision_nodes
 
 __all__ = ["ClosestPointIndex", "FacetHit", "point_triangle"]
 
@@ -90,14 +91,6 @@ def _enclosing_radius(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray
     return out
 
 
-def _subdivision_nodes(m: int) -> tuple[FloatArray, FloatArray]:
-    """Parameters ``(v, w)`` of the nodes of an ``m``-fold uniform subdivision, corners excluded."""
-    i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="ij")
-    corner = ((i == 0) & (j == 0)) | ((i == m) & (j == 0)) | ((i == 0) & (j == m))
-    keep = (i + j <= m) & ~corner
-    return i[keep] / m, j[keep] / m
-
-
 def _csr_expand(ptr: IntArray, sel: IntArray) -> tuple[IntArray, IntArray]:
     """For CSR rows ``sel``: (position in ``sel``, flat index into the CSR data) of every entry."""
     cnt = ptr[sel + 1] - ptr[sel]
@@ -117,6 +110,10 @@ class ClosestPointIndex:
         (n_triangles, 3) vertex indices.
     neighbors
         (n_triangles, 3) triangle across the edge opposite each corner (-1 on a boundary).
+    samples
+        The :attr:`sample_topology` of an index of the same triangles (on other vertex positions):
+        taken over when the subdivision levels agree (the same integer arrays, so the same
+        answers), else built anew.
 
     Notes
     -----
@@ -127,7 +124,9 @@ class ClosestPointIndex:
     ``sqrt(π_J)`` away. This uses the local triangle size, so graded scans stay efficient.
     """
 
-    def __init__(self, vertices: FloatArray, triangles: IntArray, neighbors: IntArray) -> None:
+    def __init__(
+        self, vertices: FloatArray, triangles: IntArray, neighbors: IntArray, *, samples: SampleTopology | None = None
+    ) -> None:
         v = np.ascontiguousarray(vertices, dtype=float)
         t = np.ascontiguousarray(triangles, dtype=np.int64)
         self.vertices = v
@@ -150,39 +149,26 @@ class ClosestPointIndex:
         r_big = 2.5 * float(np.median(radius))
         level = np.maximum(1, np.ceil(radius / r_big - 1e-9)).astype(np.int64)
         sub_r2 = (radius / level) ** 2
-        used = np.flatnonzero(np.bincount(t.ravel(), minlength=len(v)) > 0)
-        vid = np.full(len(v), -1, dtype=np.int64)
-        vid[used] = np.arange(len(used))
-        samples = [v[used]]
-        owner_t = [np.empty(0, dtype=np.int64)]
+        st = samples if samples is not None and samples.fits(t, level) else SampleTopology(t, len(v), level)
+        self.sample_topology = st
+        pts = [v[st.used]]
         for lev in np.unique(level[level > 1]):
             big = np.flatnonzero(level == lev)
-            sv, sw = _subdivision_nodes(int(lev))
-            pts = a[big, None, :] + sv[None, :, None] * ab[big, None, :] + sw[None, :, None] * ac[big, None, :]
-            samples.append(pts.reshape(-1, 3))
-            owner_t.append(np.repeat(big, len(sv)))
-        self.samples = np.vstack(samples)
-        self.n_samples = len(self.samples)
-        self.sample_of_vertex = vid
+            sv, sw = subdivision_nodes(int(lev))
+            sub = a[big, None, :] + sv[None, :, None] * ab[big, None, :] + sw[None, :, None] * ac[big, None, :]
+            pts.append(sub.reshape(-1, 3))
+        self.samples = np.vstack(pts)
+        self.n_samples = st.n_samples
+        self.sample_of_vertex = st.sample_of_vertex
         self.median_radius = float(np.median(radius))
-        self.sample_vertex = np.concatenate([used, np.full(self.n_samples - len(used), -1, dtype=np.int64)])
-        owner = np.concatenate(owner_t)
+        self.sample_vertex = st.sample_vertex
         # sample -> incident triangles (CSR) and sample weights
-        nu = len(used)
-        rows = np.concatenate([vid[t.ravel()], nu + np.arange(len(owner))])
-        cols = np.concatenate([np.repeat(np.arange(len(t)), 3), owner])
-        order = np.argsort(rows, kind="stable")
-        self.ring = cols[order]
-        counts = np.bincount(rows, minlength=self.n_samples)
-        self.ring_ptr = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self.ring, self.ring_ptr = st.ring, st.ring_ptr
         weight = np.zeros(self.n_samples)
-        np.maximum.at(weight, rows, sub_r2[cols])
+        np.maximum.at(weight, st.rows, sub_r2[st.cols])
         self.weight = weight
         # padded rings (n_samples, pad); short rings repeat their first entry, long ones overflow
-        self.pad = int(np.clip(np.quantile(counts, 0.97), 1, 8))
-        take = np.minimum(np.arange(self.pad)[None, :], np.maximum(counts - 1, 0)[:, None])
-        self.ring_pad = self.ring[self.ring_ptr[:-1, None] + take]
-        self.has_overflow = counts > self.pad
+        self.pad, self.ring_pad, self.has_overflow = st.pad, st.ring_pad, st.has_overflow
         self.lift_w = float(weight.max())
         lifted = np.column_stack([self.samples, np.sqrt(np.maximum(self.lift_w - weight, 0.0))])
         self.tree = cKDTree(lifted)

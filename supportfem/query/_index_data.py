@@ -7,6 +7,7 @@ from typing import Protocol
 from scipy.spatial import cKDTree
 
 from .._typing import BoolArray, FloatArray, IntArray
+from ._sampling import SampleTopology
 
 __all__ = ["IndexData"]
 
@@ -42,3 +43,5 @@ class IndexData(Protocol):
     def ring_pad(self) -> IntArray: ...
     @property
     def has_overflow(self) -> BoolArray: ...
+    @property
+    def sample_topology(self) -> SampleTopology: ...

@@ -38,8 +38,10 @@ class FaceRings:
         (3, n_vertices) vertex positions [m].
 
     ``rings`` (m, P) lists each face's ring padded with the face itself; ``complete`` (m,) says
-    where the ring is whole (no sample's triangle list overflowed, P wide enough). The slot
-    bounds are filled per face on first use (:meth:`fill_slot_bounds`).
+    where the ring is whole (no sample's triangle list overflowed, P wide enough); both depend on
+    the index's :class:`~supportfem.query._sampling.SampleTopology` only and are kept there, so an
+    index of the same triangles on moved vertices (same samples) reads them instead of sorting
+    again. The slot bounds are filled per face on first use (:meth:`fill_slot_bounds`).
     """
 
     def __init__(
@@ -55,23 +57,12 @@ class FaceRings:
         self.index = index
         self.normal, self.offset, self.centroid, self.rho = normal, offset, centroid, rho
         self.vertices_t = vertices_t
-        # the ring of a face: the triangles at the samples of its corners, each once, padded with the face
-        idx = index
-        m = idx.n_triangles
-        cs = idx.sample_of_vertex[idx.triangles]  # (m, 3) sample of each corner
-        rp = np.sort(idx.ring_pad[cs].reshape(m, -1), axis=1)
-        dup = np.zeros(rp.shape, dtype=bool)
-        dup[:, 1:] = rp[:, 1:] == rp[:, :-1]
-        rp[dup] = m
-        rp.sort(axis=1)
-        count = np.sum(rp < m, axis=1)
-        width = int(min(count.max(), max(np.quantile(count, 0.999), 1)))
-        rings = rp[:, :width]
-        own = np.broadcast_to(np.arange(m)[:, None], rings.shape)
-        rings = np.ascontiguousarray(np.where(rings == m, own, rings))
-        complete = (count <= width) & ~np.any(idx.has_overflow[cs], axis=1)
-        self.rings: IntArray = rings
-        self.complete: BoolArray = complete
+        m = index.n_triangles
+        st = index.sample_topology
+        if st.face_rings is None:  # integer arrays of the samples' topology: kept there for moved meshes
+            st.face_rings = _face_rings(index)
+        self.rings: IntArray = st.face_rings[0]
+        self.complete: BoolArray = st.face_rings[1]
         self.planes = np.ascontiguousarray(np.column_stack([normal.T, offset]))  # (m, 4)
         # (8, m, P) float32 ring-slot bounds, filled per face on first use (np.zeros: pages untouched)
         self.slot_coef = np.zeros((8, *self.rings.shape), dtype=np.float32)
@@ -170,3 +161,22 @@ class FaceRings:
         hts = _dot(nf[:, :, :, None], corners - a[:, :, :, None])  # (k, P, 3) corner heights
         self.ring_below[0, face] = np.all(hts <= 0.0, axis=(1, 2))
         self.ring_below[1, face] = np.all(hts >= 0.0, axis=(1, 2))
+
+
+def _face_rings(idx: IndexData) -> tuple[IntArray, BoolArray]:
+    """(m, P) ring of each face (the triangles at the samples of its corners, each once, padded
+    with the face) and (m,) whether it is whole."""
+    m = idx.n_triangles
+    cs = idx.sample_of_vertex[idx.triangles]  # (m, 3) sample of each corner
+    rp = np.sort(idx.ring_pad[cs].reshape(m, -1), axis=1)
+    dup = np.zeros(rp.shape, dtype=bool)
+    dup[:, 1:] = rp[:, 1:] == rp[:, :-1]
+    rp[dup] = m
+    rp.sort(axis=1)
+    count = np.sum(rp < m, axis=1)
+    width = int(min(count.max(), max(np.quantile(count, 0.999), 1)))
+    rings = rp[:, :width]
+    own = np.broadcast_to(np.arange(m)[:, None], rings.shape)
+    rings = np.ascontiguousarray(np.where(rings == m, own, rings))
+    complete = (count <= width) & ~np.any(idx.has_overflow[cs], axis=1)
+    return rings, complete

@@ -16,7 +16,7 @@ import numpy as np
 from .._typing import FloatArray, IntArray
 from ._closest import FacetHit
 
-__all__ = ["barycentric_gradients", "distance_hessian", "phong_foot", "smooth_query", "vertex_normals"]
+__all__ = ["barycentric_gradients", "corner_pairs", "distance_hessian", "phong_foot", "smooth_query", "vertex_normals"]
 
 
 Triple = tuple[FloatArray, FloatArray, FloatArray]
@@ -294,10 +294,30 @@ def distance_hessian(
     return np.ascontiguousarray(np.transpose(out, (2, 0, 1)))
 
 
+def corner_pairs(triangles: IntArray, n_vertices: int) -> tuple[IntArray, IntArray]:
+    """Every ordered pair of corners at the same vertex, itself included: ``(me, other)``, each (k,).
+
+    Corner ``3 f + i`` is corner ``i`` of triangle ``f``. Depends on the triangles only (a mesh
+    on moved vertices keeps it).
+    """
+    corner_v = triangles.ravel()
+    order = np.argsort(corner_v, kind="stable")
+    cnt = np.bincount(corner_v, minlength=n_vertices)
+    start = np.concatenate([[0], np.cumsum(cnt)])[corner_v[order]]
+    size = cnt[corner_v[order]]
+    rep = np.repeat(np.arange(len(corner_v)), size)
+    off = np.arange(len(rep)) - np.repeat(np.cumsum(size) - size, size)
+    return order[rep], order[start[rep] + off]
+
+
 def vertex_normals(
-    vertices: FloatArray, triangles: IntArray, face_normals: FloatArray, crease_angle: float
+    vertices: FloatArray, triangles: IntArray, face_normals: FloatArray, crease_angle: float,
+    pairs: tuple[IntArray, IntArray] | None = None,
 ) -> tuple[FloatArray, FloatArray]:
-    """Angle-weighted vertex normals (n_vertices, 3) and crease-aware corner normals (m, 3, 3)."""
+    """Angle-weighted vertex normals (n_vertices, 3) and crease-aware corner normals (m, 3, 3).
+
+    ``pairs`` is :func:`corner_pairs` of the triangles (computed when not given).
+    """
     v, t = vertices, triangles
     m = len(t)
     corner_v = t.ravel()
@@ -314,14 +334,7 @@ def vertex_normals(
     ln = np.linalg.norm(vn, axis=1)
     vn = vn / np.where(ln > 0, ln, 1.0)[:, None]
     # corner normals: average over the corners at the same vertex whose face is within the crease
-    order = np.argsort(corner_v, kind="stable")
-    cnt = np.bincount(corner_v, minlength=nv)
-    start = np.concatenate([[0], np.cumsum(cnt)])[corner_v[order]]
-    size = cnt[corner_v[order]]
-    rep = np.repeat(np.arange(3 * m), size)
-    off = np.arange(len(rep)) - np.repeat(np.cumsum(size) - size, size)
-    me = order[rep]
-    other = order[start[rep] + off]
+    me, other = corner_pairs(t, nv) if pairs is None else pairs
     cos_c = np.cos(np.radians(crease_angle))
     ok = np.einsum("ij,ij->i", fn[me], fn[other]) >= cos_c - 1e-12
     me, other = me[ok], other[ok]
