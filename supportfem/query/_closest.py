@@ -91,6 +91,9 @@ def _enclosing_radius(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray
     return out
 
 
+_subdivision_nodes = subdivision_nodes  # its former name here
+
+
 def _csr_expand(ptr: IntArray, sel: IntArray) -> tuple[IntArray, IntArray]:
     """For CSR rows ``sel``: (position in ``sel``, flat index into the CSR data) of every entry."""
     cnt = ptr[sel + 1] - ptr[sel]
