@@ -94,6 +94,8 @@ def test_levels_that_change_give_a_new_sample_topology() -> None:
     pts = _points(fresh, np.random.default_rng(6))
     _same(_answers(moved, pts, np.random.default_rng(7)), _answers(fresh, pts, np.random.default_rng(7)))
     assert moved._cache["index"].n_samples == fresh._cache["index"].n_samples
+    st_old, st_new = body._cache["index"].sample_topology, moved._cache["index"].sample_topology
+    assert st_new is not st_old and st_new.vertex_part is st_old.vertex_part  # only the nodes are new
 
 
 @pytest.mark.parametrize("which", [0, 1])

@@ -116,7 +116,7 @@ class ClosestPointIndex:
     samples
         The :attr:`sample_topology` of an index of the same triangles (on other vertex positions):
         taken over when the subdivision levels agree (the same integer arrays, so the same
-        answers), else built anew.
+        answers), else built anew on its vertex part.
 
     Notes
     -----
@@ -152,7 +152,7 @@ class ClosestPointIndex:
         r_big = 2.5 * float(np.median(radius))
         level = np.maximum(1, np.ceil(radius / r_big - 1e-9)).astype(np.int64)
         sub_r2 = (radius / level) ** 2
-        st = samples if samples is not None and samples.fits(t, level) else SampleTopology(t, len(v), level)
+        st = samples if samples is not None and samples.fits(t, level) else SampleTopology(t, len(v), level, samples)
         self.sample_topology = st
         pts = [v[st.used]]
         for lev in np.unique(level[level > 1]):

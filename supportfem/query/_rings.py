@@ -59,10 +59,12 @@ class FaceRings:
         self.vertices_t = vertices_t
         m = index.n_triangles
         st = index.sample_topology
-        if st.face_rings is None:  # integer arrays of the samples' topology: kept there for moved meshes
-            st.face_rings = _face_rings(index)
-        self.rings: IntArray = st.face_rings[0]
-        self.complete: BoolArray = st.face_rings[1]
+        shared = st.face_rings  # integer arrays of the samples' topology: kept there for moved meshes
+        if shared is None:
+            shared = _face_rings(index)
+            st.face_rings = shared
+        self.rings: IntArray = shared[0]
+        self.complete: BoolArray = shared[1]
         self.planes = np.ascontiguousarray(np.column_stack([normal.T, offset]))  # (m, 4)
         # (8, m, P) float32 ring-slot bounds, filled per face on first use (np.zeros: pages untouched)
         self.slot_coef = np.zeros((8, *self.rings.shape), dtype=np.float32)
