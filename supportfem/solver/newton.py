@@ -35,7 +35,7 @@ import scipy.sparse as sp
 from .._typing import BoolArray, FloatArray
 from ..errors import NonFiniteError
 from .linsolve import LinearSolveError, LinearSolver
-from .options import ACCEPT_STALL, ENERGY_NOISE, LineSearch, NewtonOptions
+from .options import ACCEPT_STALL, ENERGY_NOISE, SHIFT_MEMORY, LineSearch, NewtonOptions
 
 __all__ = ["ACCEPT_STALL", "ENERGY_NOISE", "LineSearch", "NewtonOptions", "NewtonOutcome", "NonlinearProblem",
            "newton", "non_finite", "proximal_newton"]
@@ -144,6 +144,7 @@ def newton(
     accept = _Acceptable(history)
     all_free = bool(np.all(free))
     full_steps = True  # was the last step a full one (then the next trial evaluates the tangent too)
+    failed: list[tuple[int, float]] = []  # (iteration, shift) of shifts that failed (shift_memory)
     for it in range(1, options.max_iterations + 1):
         assert k is not None
         kf = k if all_free else k[free][:, free]
@@ -179,8 +180,11 @@ def newton(
             if options.max_step is not None and shift < options.max_shift:
                 longest = float(np.max(np.linalg.norm(dx.reshape(-1, 3), axis=1), initial=0.0))
                 if longest > options.max_step:
-                    shift = max(shift * 10.0, 1e-8)
-                    continue
+                    if options.trust_step == "scale":
+                        dx *= options.max_step / longest
+                    else:
+                        shift = max(shift * 10.0, 1e-8)
+                        continue
             slope = float(r @ dx)
             if options.line_search == "energy" and slope >= 0.0 and first:
                 first = False
@@ -190,6 +194,7 @@ def newton(
                 kf = k if all_free else k[free][:, free]
                 continue
             if options.line_search == "energy" and slope >= 0.0:
+                failed.append((it, shift))
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
                     return accept.finish(x, it, "no descent direction")
@@ -231,13 +236,18 @@ def newton(
                     assert k is not None
                     kf = k if all_free else k[free][:, free]
                     continue
+                failed.append((it, shift))
                 shift = max(shift * 100.0, 1e-6)
                 if shift > options.max_shift:
                     why = f"line search failed ({bad_trial})" if bad_trial else "line search failed"
                     return accept.finish(x, it, why)
         x = x + alpha * dx
         if alpha == 1.0:
-            shift = max(shift * 0.1, 1e-14)
+            lowest = 1e-14
+            if options.shift_memory:
+                recent = [s for i, s in failed if it - i < SHIFT_MEMORY]
+                lowest = max(lowest, 2.0 * max(recent, default=0.0))
+            shift = max(shift * 0.1, min(lowest, shift))
         first = False
         if alpha == 1.0 and k_t is not None:
             energy, r, k, scale = e_t, r_t, k_t, scale_t

@@ -84,6 +84,10 @@ MAX_SHIFT = 1e4
 BACKTRACKS = 8
 #: the merit function of the line search: the energy (Armijo) or the residual norm
 LineSearch = Literal["energy", "residual"]
+#: how a Newton step longer than the trust radius is handled (see :class:`NewtonOptions`)
+TrustStep = Literal["shift", "scale"]
+#: iterations a shift that failed (no descent, no acceptable step) bounds the lowering of the shift
+SHIFT_MEMORY = 3
 
 
 #: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
@@ -151,6 +155,14 @@ class NewtonOptions:
         reaches ``max_shift``. For problems with nearly free modes far from the solution (a belt
         sliding along the body), whose plain Newton steps run along those modes for many element
         sizes.
+    trust_step
+        How a step longer than ``max_step`` is handled: ``"shift"`` re-solves it with a ten times
+        larger shift (above); ``"scale"`` scales the step back so that its longest nodal move is
+        ``max_step`` (same direction, no re-solve, the shift kept).
+    shift_memory
+        If true, the shift is not lowered after a full step below twice the largest shift that gave
+        no descent direction or no acceptable step in the last :data:`SHIFT_MEMORY` iterations (a
+        memory of the last working shift; ``False``: lowered ×0.1 after every full step).
     """
 
     rtol: float = RTOL
@@ -163,6 +175,8 @@ class NewtonOptions:
     predictor: bool = True
     accept_rtol: float | None = None
     max_step: float | None = None
+    trust_step: TrustStep = "shift"
+    shift_memory: bool = False
 
 
 @dataclass(frozen=True)
