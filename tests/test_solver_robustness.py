@@ -7,6 +7,8 @@ useless still reaches the exact root.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -189,3 +191,20 @@ def test_trust_radius_bounds_every_nodal_step() -> None:
     for j in range(1, len(pts)):
         nearest = min(float(np.max(np.linalg.norm((pts[j] - p).reshape(-1, 3), axis=1))) for p in pts[:j])
         assert nearest <= 0.05 * (1.0 + 1e-12)
+
+
+def test_scaled_trust_step_moves_the_longest_node_by_the_radius() -> None:
+    """With ``trust_step="scale"`` a step longer than ``max_step`` keeps its Newton direction and is
+    cut to the radius: on the quadratic the farthest node (0.458 m from its minimum) walks straight
+    to it in steps of exactly 0.05 m, ⌈0.458 / 0.05⌉ = 10 iterations, and the end is the exact minimum."""
+    kw = {"free": np.ones(6, dtype=bool), "mass": np.ones(6), "solve": get_linear_solver("superlu")}
+    run = _Springs()
+    opts = NewtonOptions(rtol=1e-12, max_step=0.05, max_iterations=200, trust_step="scale")
+    out = newton(run, np.zeros(6), options=opts, **kw)
+    assert out.converged, out.reason
+    np.testing.assert_allclose(out.x, run.a, rtol=0.0, atol=1e-12)
+    far = float(np.linalg.norm(run.a[3:]))
+    assert out.iterations in (math.ceil(far / 0.05), math.ceil(far / 0.05) + 1)  # +1: the 1e-8 shift's remainder
+    first = run.points[1] - run.points[0]
+    np.testing.assert_allclose(np.linalg.norm(first[3:]), 0.05, rtol=1e-12)
+    np.testing.assert_allclose(first / np.linalg.norm(first), run.a / np.linalg.norm(run.a), atol=1e-9)
