@@ -164,6 +164,7 @@ def newton(
         mf = mass[free]
         base = float(np.mean(diag)) / float(np.mean(mf)) if np.mean(diag) > 0 else 1.0
         accepted = False
+        trust: list[tuple[float, float]] = []  # (shift, longest nodal step) tried in this iteration (secant)
         while not accepted:
             c = shift * base
             try:
@@ -179,7 +180,14 @@ def newton(
             dx[free] = dx_free
             if options.max_step is not None and shift < options.max_shift:
                 longest = float(np.max(np.linalg.norm(dx.reshape(-1, 3), axis=1), initial=0.0))
-                if longest > options.max_step:
+                if options.trust_step == "secant":
+                    retry = _secant_shift(trust, shift, longest, options.max_step)
+                    if retry is not None:
+                        shift = retry
+                        continue
+                    if longest > options.max_step:
+                        dx *= options.max_step / longest
+                elif longest > options.max_step:
                     if options.trust_step == "scale":
                         dx *= options.max_step / longest
                     else:
@@ -262,6 +270,29 @@ def newton(
                 return NewtonOutcome(x, False, it, history, why)
     history.append(float(np.max(np.abs(r[free]), initial=0.0)))
     return accept.finish(x, options.max_iterations, "maximum iterations")
+
+
+def _secant_shift(tried: list[tuple[float, float]], shift: float, longest: float, radius: float) -> float | None:
+    """The next shift to try so that the longest nodal step is about ``0.9 radius`` (``None``: keep this step).
+
+    A step longer than ``radius`` is re-solved with a ten times larger shift until one is inside; an
+    inside step shorter than half the radius after a rejected one is refined once by a secant in
+    ``(log shift, log length)`` between the two (at most two refinements; what is still outside is
+    scaled back by the caller).
+    """
+    tried.append((shift, longest))
+    over = [t for t in tried if t[1] > radius]
+    under = [t for t in tried if t[1] <= radius]
+    if longest <= radius and (not over or longest >= 0.5 * radius or len(tried) > 3):
+        return None
+    if longest > radius and (not under or len(tried) > 3):
+        return None if len(tried) > 3 else max(shift * 10.0, 1e-8)
+    s_o, l_o = max(over, key=lambda t: t[0])  # the largest shift still outside
+    s_u, l_u = min(under, key=lambda t: t[0])  # the smallest shift inside
+    if s_u <= s_o or l_o <= l_u or s_o <= 0.0:
+        return None
+    slope = (math.log(s_u) - math.log(s_o)) / (math.log(l_u) - math.log(l_o))
+    return math.exp(math.log(s_o) + slope * (math.log(0.9 * radius) - math.log(l_o)))
 
 
 class _Acceptable:

@@ -85,7 +85,7 @@ BACKTRACKS = 8
 #: the merit function of the line search: the energy (Armijo) or the residual norm
 LineSearch = Literal["energy", "residual"]
 #: how a Newton step longer than the trust radius is handled (see :class:`NewtonOptions`)
-TrustStep = Literal["shift", "scale"]
+TrustStep = Literal["shift", "scale", "secant"]
 #: iterations a shift that failed (no descent, no acceptable step) bounds the lowering of the shift
 SHIFT_MEMORY = 3
 
@@ -158,7 +158,9 @@ class NewtonOptions:
     trust_step
         How a step longer than ``max_step`` is handled: ``"shift"`` re-solves it with a ten times
         larger shift (above); ``"scale"`` scales the step back so that its longest nodal move is
-        ``max_step`` (same direction, no re-solve, the shift kept).
+        ``max_step`` (same direction, no re-solve, the shift kept); ``"secant"`` looks for the shift
+        whose step is about ``0.9 max_step`` long (×10 until inside, then a secant in log shift – log
+        length, at most four solves; a step still outside is scaled back).
     shift_memory
         If true, the shift is not lowered after a full step below twice the largest shift that gave
         no descent direction or no acceptable step in the last :data:`SHIFT_MEMORY` iterations (a
