@@ -251,11 +251,11 @@ def newton(
                     return accept.finish(x, it, why)
         x = x + alpha * dx
         if alpha == 1.0:
-            lowest = 1e-14
+            kept = shift
+            shift = max(shift * 0.1, 1e-14)
             if options.shift_memory:
                 recent = [s for i, s in failed if it - i < SHIFT_MEMORY]
-                lowest = max(lowest, 2.0 * max(recent, default=0.0))
-            shift = max(shift * 0.1, min(lowest, shift))
+                shift = max(shift, min(2.0 * max(recent, default=0.0), kept))
         first = False
         if alpha == 1.0 and k_t is not None:
             energy, r, k, scale = e_t, r_t, k_t, scale_t
@@ -276,9 +276,9 @@ def _secant_shift(tried: list[tuple[float, float]], shift: float, longest: float
     """The next shift to try so that the longest nodal step is about ``0.9 radius`` (``None``: keep this step).
 
     A step longer than ``radius`` is re-solved with a ten times larger shift until one is inside; an
-    inside step shorter than half the radius after a rejected one is refined once by a secant in
-    ``(log shift, log length)`` between the two (at most two refinements; what is still outside is
-    scaled back by the caller).
+    inside step shorter than half the radius after a rejected one is refined by a secant in
+    ``(log shift, log length)`` between the largest shift outside and the smallest inside (at most
+    four solves in all; a step still outside then is scaled back by the caller).
     """
     tried.append((shift, longest))
     over = [t for t in tried if t[1] > radius]
