@@ -208,3 +208,19 @@ def test_scaled_trust_step_moves_the_longest_node_by_the_radius() -> None:
     first = run.points[1] - run.points[0]
     np.testing.assert_allclose(np.linalg.norm(first[3:]), 0.05, rtol=1e-12)
     np.testing.assert_allclose(first / np.linalg.norm(first), run.a / np.linalg.norm(run.a), atol=1e-9)
+
+
+def test_secant_trust_step_and_shift_memory_keep_the_radius_and_the_minimum() -> None:
+    """``trust_step="secant"`` (with and without ``shift_memory``): no evaluated point moves a node further
+    than the radius from the iterate it was tried from, and Newton still ends at the exact minimum."""
+    kw = {"free": np.ones(6, dtype=bool), "mass": np.ones(6), "solve": get_linear_solver("superlu")}
+    for memory in (False, True):
+        run = _Springs()
+        opts = NewtonOptions(rtol=1e-12, max_step=0.05, max_iterations=200, trust_step="secant", shift_memory=memory)
+        out = newton(run, np.zeros(6), options=opts, **kw)
+        assert out.converged, out.reason
+        np.testing.assert_allclose(out.x, run.a, rtol=0.0, atol=1e-12)
+        pts = run.points
+        for j in range(1, len(pts)):
+            nearest = min(float(np.max(np.linalg.norm((pts[j] - p).reshape(-1, 3), axis=1))) for p in pts[:j])
+            assert nearest <= 0.05 * (1.0 + 1e-12)
