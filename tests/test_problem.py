@@ -57,6 +57,8 @@ H = 0.04
         (lambda: sf.WearingOptions(max_drift=-1.0), "max_drift"),
         (lambda: sf.WearingOptions(slide_fraction=1.5), "slide_fraction"),
         (lambda: sf.WearingOptions(slide_fraction=float("nan")), "slide_fraction"),
+        (lambda: sf.WearingOptions(trust_step="dogleg"), "trust_step"),  # type: ignore[arg-type]
+        (lambda: sf.WearingOptions(shift_memory="yes"), "shift_memory"),  # type: ignore[arg-type]
     ],
 )
 def test_records_name_the_bad_field(factory, name: str) -> None:  # type: ignore[no-untyped-def]
@@ -186,3 +188,27 @@ def test_a_plain_info_mapping_becomes_a_solve_info() -> None:
                                 "info": {"friction": 0.0, "node_regions": {"all": mask}}})
     assert other.info.friction == 0.0 and set(other.info.extra) == {"node_regions"}
     assert resolve_support_mask(other, "all").all()
+
+
+def test_the_trust_step_settings_reach_every_newton_solve_of_the_load_path(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    import importlib
+
+    seen: set[tuple[str, bool]] = set()
+    for name in ("supportfem.solver.steps", "supportfem.solver.load_path"):
+        module = importlib.import_module(name)
+        original = module.newton
+
+        def spy(*args, _original=original, **kwargs):  # type: ignore[no-untyped-def]
+            seen.add((kwargs["options"].trust_step, kwargs["options"].shift_memory))
+            return _original(*args, **kwargs)
+
+        monkeypatch.setattr(module, "newton", spy)
+    new = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3)
+    assert seen == {("secant", True)}
+    seen.clear()
+    old = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3, trust_step="shift", shift_memory=False)
+    assert seen == {("shift", False)}
+    # on the cylinder the let-go belt has one equilibrium: both globalisations end there
+    assert new.converged and old.converged
+    np.testing.assert_allclose(new.positions, old.positions, rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(new.pressure, old.pressure, rtol=1e-6, atol=1e-6 * float(np.max(old.pressure)))

@@ -98,7 +98,8 @@ def run_load_path(
     solve = get_linear_solver(o.linear_solver)
     mass = np.repeat(kernel.node_area, 3)
     newton_options = NewtonOptions(rtol=o.rtol, max_iterations=o.max_iterations,
-                                   line_search="residual" if mu > 0 else "energy")
+                                   line_search="residual" if mu > 0 else "energy", trust_step=o.trust_step,
+                                   shift_memory=o.shift_memory)
     has_loads = bool(np.any(f_ext != f_start))
     queue = plan_steps(cont, held=held, friction=mu, load_steps=load_path.load_steps, has_loads=has_loads)
     columns = pattern_columns(pattern.points, pattern.triangles) if held else np.zeros(0, dtype=np.int64)

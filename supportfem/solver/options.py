@@ -37,11 +37,16 @@ __all__ = [
     "MAX_SHIFT",
     "PREDICTOR_DEPTH",
     "RTOL",
+    "SHIFT_MEMORY",
+    "SHIFT_MEMORY_ON",
     "SLIDE_FRACTION",
     "TRUST_RADIUS",
+    "TRUST_STEP",
+    "TRUST_STEPS",
     "LineSearch",
     "LoadPath",
     "NewtonOptions",
+    "TrustStep",
     "WearingOptions",
 ]
 
@@ -86,8 +91,17 @@ BACKTRACKS = 8
 LineSearch = Literal["energy", "residual"]
 #: how a Newton step longer than the trust radius is handled (see :class:`NewtonOptions`)
 TrustStep = Literal["shift", "scale", "secant"]
+#: the choices of :data:`TrustStep`
+TRUST_STEPS: tuple[TrustStep, ...] = ("shift", "scale", "secant")
 #: iterations a shift that failed (no descent, no acceptable step) bounds the lowering of the shift
 SHIFT_MEMORY = 3
+#: the trust-step handling of the wearing load steps (:class:`WearingOptions`): a sliding belt's
+#: first solves of a step are limited by the trust radius, and a step of ~0.9 of the radius
+#: moves it further per iteration than the ×10 rule's ~1/3
+TRUST_STEP: TrustStep = "secant"
+#: the wearing load steps remember the shift that failed (:class:`WearingOptions`): the shift on an
+#: indefinite tangent otherwise cycles between a failing and a working value
+SHIFT_MEMORY_ON = True
 
 
 #: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
@@ -243,6 +257,12 @@ class WearingOptions:
     slide_fraction
         With friction, a load step that still fails after all bisections while at least this
         fraction of the contact nodes is at the Coulomb limit ends the solve as ``"sliding"``.
+    trust_step, shift_memory
+        How the Newton solves of the load steps handle a step longer than the trust radius and
+        lower their shift (:class:`NewtonOptions`): by default the shift is chosen by a secant so
+        that the step is about 0.9 of the radius, and a shift that failed bounds the lowering for
+        :data:`SHIFT_MEMORY` iterations. ``trust_step="shift", shift_memory=False`` is the plain
+        ×10 / ×0.1 shift rule.
     """
 
     linear_solver: LinearSolverName = LINEAR_SOLVER
@@ -254,9 +274,15 @@ class WearingOptions:
     trust_radius: float | None = None
     max_drift: float | None = None
     slide_fraction: float = SLIDE_FRACTION
+    trust_step: TrustStep = TRUST_STEP
+    shift_memory: bool = SHIFT_MEMORY_ON
 
     def __post_init__(self) -> None:
         check_choice(self.linear_solver, "linear_solver", LINEAR_SOLVERS)
+        check_choice(self.trust_step, "trust_step", TRUST_STEPS)
+        if not isinstance(self.shift_memory, (bool, np.bool_)):
+            raise fail("shift_memory", "True or False", self.shift_memory)
+        object.__setattr__(self, "shift_memory", bool(self.shift_memory))
         rtol = check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
         object.__setattr__(self, "rtol", rtol)
         object.__setattr__(self, "accept_rtol", check_real(self.accept_rtol, "accept_rtol", low=rtol, high=1e-2))

@@ -23,7 +23,7 @@ from ..materials.contact_law import NormalContactLaw
 from ..materials.fabric import Fabric
 from .discrete import PatternLike, element_levels, pattern_mesh
 from .linsolve import LinearSolverName
-from .options import LoadPath, WearingOptions
+from .options import LoadPath, TrustStep, WearingOptions
 from .problem import WearingProblem
 from .progress import ProgressCallback
 from .result import WearingResult
@@ -59,6 +59,8 @@ class WearSettings(TypedDict, total=False):
     trust_radius: float | None
     max_drift: float | None
     slide_fraction: float
+    trust_step: TrustStep
+    shift_memory: bool
     initial_state: WearingResult | None  # deprecated: start=
     initial_positions: ArrayLike | None  # deprecated: start=
 
