@@ -7,7 +7,7 @@ targets: 400 frames (8 s at 0.02 s) at the quick setting in ≤ 3 min on 2 cores
 default setting, a median of ≤ 4 Newton iterations per frame after donning.
 
 Run: ``python benchmarks/bench_motion.py [--duration 8] [--scheme uniform] [--sequence walking] [--default]
-[--rtol 1e-8] [--frame-solver auto|newton|fixed_point]``.
+[--rtol 1e-8] [--frame-solver auto|newton|fixed_point] [--predictor extrapolated|carried]``.
 """
 
 from __future__ import annotations
@@ -39,8 +39,13 @@ def main() -> None:
     solvers = {f.name for f in dataclasses.fields(MotionOptions)} >= {"frame_solver"}
     ap.add_argument("--frame-solver", default=getattr(MotionOptions, "frame_solver", "fixed_point"),
                     choices=("auto", "newton", "fixed_point") if solvers else ("fixed_point",))
+    predictors = {f.name for f in dataclasses.fields(MotionOptions)} >= {"predictor"}
+    ap.add_argument("--predictor", default=getattr(MotionOptions, "predictor", "carried"),
+                    choices=("extrapolated", "carried") if predictors else ("carried",))
     args = ap.parse_args()
-    extra = {"frame_solver": args.frame_solver} if solvers else {}
+    extra: dict[str, str] = {"frame_solver": args.frame_solver} if solvers else {}
+    if predictors:
+        extra["predictor"] = args.predictor
     options = MotionOptions(rtol=args.rtol, accept_rtol=max(args.rtol, MotionOptions.accept_rtol), **extra)
     setting = _DEFAULT if args.default else QUICK
     torso = sf.PregnantTorso(30.0, 1.63, 65.0, resolution=setting["resolution"])
@@ -59,7 +64,8 @@ def main() -> None:
     f = np.asarray(res.metrics["support_force_N"], dtype=float)
     print(f"{args.scheme} / {args.sequence}, {args.duration:g} s at dt {args.dt:g} s, "
           f"{'default' if args.default else 'quick'} setting (element {setting['element_size']} m, torso "
-          f"{setting['resolution']} m), frame solver {args.frame_solver}, rtol {options.rtol:g}: "
+          f"{setting['resolution']} m), frame solver {args.frame_solver}, predictor {args.predictor}, "
+          f"rtol {options.rtol:g}: "
           f"status {res.status}")
     print(f"frames after donning      {frames}")
     print(f"iterations per frame      median {np.median(its):.0f}, max {its.max():.0f}, mean {its.mean():.1f}")

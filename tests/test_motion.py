@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import supportfem as sf
-from supportfem.solver.motion import MotionState, material_coordinates, material_points
+from supportfem.solver.motion import MotionOptions, MotionState, material_coordinates, material_points
 
 CURVE = sf.TensileCurve(strain=[0.0, 0.1, 0.2, 0.3, 0.5], force_per_width=[0.0, 30.0, 70.0, 120.0, 260.0])
 FABRIC = sf.Fabric.isotropic(CURVE, poisson=0.3)
@@ -354,3 +354,24 @@ def test_creep_a_belt_pushed_up_a_steepening_cone_slides_and_says_so() -> None:
     assert res.status == "sliding" and len(res.frames) == 4
     assert res.metrics["status"][-1] == "sliding" and res.frames[-1].status == "sliding"
     assert z[-1] - z[-2] > max(float(np.max(creep)), 1e-4)
+
+
+def test_the_extrapolated_predictor_ends_where_the_carried_start_does() -> None:
+    """A belt creeping steadily round the twisted cylinder (the creep test above, fewer frames): the
+    frames started from the carried belt plus the last frame's correction end at the same equilibria
+    as those started from the carried belt alone (to the frame tolerance), in fewer Newton iterations."""
+    n = 7
+    bodies = [_twisted(np.deg2rad(1.0 * k)) for k in range(n)]
+    runs = {
+        kind: sf.solve_motion(_band(), FABRIC, bodies, times=0.02 * np.arange(n), friction=0.2, element_size=0.02,
+                              height=-0.03, options=MotionOptions(predictor=kind))
+        for kind in ("extrapolated", "carried")
+    }
+    new, old = runs["extrapolated"], runs["carried"]
+    assert new.status == old.status == "completed"
+    for a, b in zip(new.frames, old.frames, strict=True):
+        np.testing.assert_allclose(a.positions, b.positions, rtol=0.0, atol=1e-8)
+        np.testing.assert_allclose(a.pressure, b.pressure, rtol=0.0, atol=1e-6 * float(np.max(b.pressure)))
+    np.testing.assert_allclose(new.metrics["slip_increment_mm"], old.metrics["slip_increment_mm"], rtol=1e-5,
+                               atol=1e-7)
+    assert sum(new.metrics["iterations"][2:]) < sum(old.metrics["iterations"][2:])

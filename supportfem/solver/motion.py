@@ -16,7 +16,12 @@ bisected frame is a time step of its own length):
   that twists therefore drags a sticking belt along, and a belt that creeps shows it as slip
   relative to the skin. The stick state is never reset between frames.
 * **predictor**: with friction the belt nodes are carried by the body the same way (a sticking
-  belt needs no iteration); without friction they start where they were.
+  belt needs no iteration), plus the correction the last solved step made to its own carried
+  start, ``x_k⁰ = M_k(x_{k−1}) + (x_{k−1} − M_{k−1}(x_{k−2}))`` (``M`` the carrying by material
+  coordinates; ``MotionOptions.predictor="extrapolated"``): a belt that slides or relaxes
+  steadily over the frames starts where that motion takes it. Without friction the nodes start
+  where they were. The predictor changes the start of a frame's Newton solve, not the equilibrium
+  it ends at.
 * **one frictional load step** per frame: :func:`~.steps.coulomb_fixed_point` (frozen-limit
   energy minimisations until Coulomb's law holds to ``coulomb_rtol``). A frame that fails is
   retried with the body motion halved (the vertices interpolated linearly between the two
@@ -121,6 +126,8 @@ class MotionState:
         self.acceleration = np.zeros((n, 3))
         #: solves left that ``frame_solver="auto"`` gives to the fixed point directly
         self._newton_skip = 0
+        #: (n, 3) [m] the last solved step's correction to its carried start (the extrapolated predictor)
+        self._correction: FloatArray | None = None
         # consistent anchors of the donned state (module docstring) and their ratios
         ev = self.contact.evaluate(self.positions, tangent=False)
         anchor = self.positions.copy() if problem.friction_anchors is None else np.array(problem.friction_anchors)
@@ -196,6 +203,9 @@ class MotionState:
         if self.inertia is not None:
             out["velocity"] = self.velocity.copy()
             out["acceleration"] = self.acceleration.copy()
+        if self._correction is not None:
+            out["correction"] = self._correction.copy()
+        out["newton_skip"] = np.array(float(self._newton_skip))
         return out
 
     def restore(self, snapshot: dict[str, Any], body: TriangulatedBody) -> None:
@@ -219,7 +229,10 @@ class MotionState:
                            sorted(snapshot))
             self.velocity = np.asarray(snapshot["velocity"], dtype=float).reshape(n, 3).copy()
             self.acceleration = np.asarray(snapshot["acceleration"], dtype=float).reshape(n, 3).copy()
-        self._newton_skip = 0
+        # (snapshots of earlier versions hold neither: the next frame starts from the carried belt)
+        self._newton_skip = int(snapshot.get("newton_skip", 0))
+        corr = snapshot.get("correction")
+        self._correction = None if corr is None else np.asarray(corr, dtype=float).reshape(n, 3).copy()
         self._store(np.asarray(snapshot["anchor"], dtype=float).copy())
 
     def mechanical_energy(self) -> tuple[float, float]:
@@ -261,6 +274,8 @@ class MotionState:
         anchor = material_points(target, *self._anchor_mc)
         carried = material_points(target, *self._x_mc)
         start = carried if self.mu > 0.0 else self.positions
+        if self.mu > 0.0 and self._correction is not None and self.options.predictor == "extrapolated":
+            start = carried + self._correction
         self.contact.body = target
         self.contact.anchor = anchor
         self.contact.friction = self.mu
@@ -270,7 +285,9 @@ class MotionState:
 
         out = self._solve_frame(start.ravel().copy(), drift)
         if out.converged:
+            self._correction = out.x.reshape(-1, 3) - carried
             return "converged", out.x, out.iterations, out.history
+        self._correction = None
         if out.reason == "sliding":
             return "sliding", out.x, out.iterations, out.history
         ev = self.energy.last

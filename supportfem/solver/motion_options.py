@@ -50,6 +50,10 @@ class MotionOptions:
         Iteration budget of the ``"newton"`` frame solve before the fixed point takes over.
     newton_backoff
         Solves that ``"auto"`` gives to the fixed point after a failed Newton solve.
+    predictor
+        Start of a frame's solve with friction: ``"extrapolated"`` (default) the belt carried by the
+        body plus the last solved step's correction to its carried start; ``"carried"`` the belt
+        carried by the body alone. Both end at the same equilibrium (to the frame tolerance).
     """
 
     rtol: float = 1e-8
@@ -63,6 +67,7 @@ class MotionOptions:
     frame_solver: Literal["auto", "newton", "fixed_point"] = "auto"
     newton_iterations: int = 20
     newton_backoff: int = 2
+    predictor: Literal["extrapolated", "carried"] = "extrapolated"
 
     def __post_init__(self) -> None:
         check_real(self.rtol, "rtol", low=0.0, high=1e-2, low_inclusive=False)
@@ -77,3 +82,4 @@ class MotionOptions:
         check_choice(self.frame_solver, "frame_solver", ("auto", "newton", "fixed_point"))
         check_int(self.newton_iterations, "newton_iterations", low=1)
         check_int(self.newton_backoff, "newton_backoff", low=0)
+        check_choice(self.predictor, "predictor", ("extrapolated", "carried"))
