@@ -53,15 +53,20 @@ class SurfaceQueries(SurfaceGeometry):
         ``hint`` (n,) are faces of a previous call (warm start; the answer stays exact).
         """
         x = check_array(points, "points", shape=(None, 3))
-        h = None
-        if hint is not None:
-            h = check_array(hint, "hint", shape=(len(x),), dtype=np.int64)
-            if len(h) and (h.min() < 0 or h.max() >= self.n_triangles):
-                raise fail("hint", f"face indices in [0, {self.n_triangles - 1}]", f"{h.min()}..{h.max()}")
+        h = self._checked_hint(hint, len(x))
         if len(x) == 0:
             e = np.empty((0, 3))
             return FacetHit(np.empty(0, dtype=np.int64), e, e.copy(), np.empty(0))
         return self._index().query(x, h)
+
+    def _checked_hint(self, hint: ArrayLike | None, n: int) -> NDArray[np.int64] | None:
+        """``hint`` as (n,) face indices of this body, or ``None``."""
+        if hint is None:
+            return None
+        h: NDArray[np.int64] = check_array(hint, "hint", shape=(n,), dtype=np.int64)
+        if len(h) and (h.min() < 0 or h.max() >= self.n_triangles):
+            raise fail("hint", f"face indices in [0, {self.n_triangles - 1}]", f"{h.min()}..{h.max()}")
+        return h
 
     def query(self, points: ArrayLike, *, hint: ArrayLike | None = None, curvature: bool = True) -> SurfaceQuery:
         """Smoothed closest-point query (see the module docstring).
@@ -71,9 +76,13 @@ class SurfaceQueries(SurfaceGeometry):
         points
             (n, 3) query points [m].
         hint
-            (n,) faces returned by a previous call for nearby points (warm start).
-            A call with the same points, hint and ``curvature`` as the previous call returns
-            (a copy of) the previous answer without searching again.
+            (n,) faces returned by a previous call for nearby points (warm start: it only
+            chooses where the search starts, the answer is exact whatever the hint).
+            A call at the same points as the previous call returns (a copy of) the previous
+            answer without searching again, whatever its hint — the same state gets the same
+            answer, also where a foot on a facet edge could be reached from either face (the
+            two answers differ by round-off, 1e-15 relative) — if the previous call computed
+            the curvature or this one does not need it.
         curvature
             Compute ``hessian`` (n, 3, 3) [1/m]; ``False`` saves time and returns ``None``.
 
@@ -85,11 +94,11 @@ class SurfaceQueries(SurfaceGeometry):
             smoothed surface), ``hessian``, ``face`` (n,) and ``barycentric`` (n, 3) of the foot.
         """
         pts = check_array(points, "points", shape=(None, 3))
-        h = None if hint is None else check_array(hint, "hint", shape=(len(pts),), dtype=np.int64)
-        key = (pts.tobytes(), None if h is None else h.tobytes(), bool(curvature))
+        h = self._checked_hint(hint, len(pts))
+        key = pts.tobytes()
         last = self._cache.get("last_query")
-        if last is not None and last[0] == key:
-            return _copied(last[1])
+        if last is not None and last[0] == key and (last[1].hessian is not None or not curvature):
+            return _copied(last[1], curvature)
         hit = self.closest_facets(pts, hint=h)
         x = np.ascontiguousarray(pts.T)
         gap, nrm, closest, hess, bary, face = smooth_query(
@@ -105,7 +114,8 @@ class SurfaceQueries(SurfaceGeometry):
             barycentric=bary,
         )
         # a solver asks again at the same state (a line search's accepted trial, the commit of a
-        # converged step): the answer of the last call is kept and handed out as a copy
+        # converged step, the start of the next Newton solve, with the faces of the last answer as
+        # the hint): the answer of the last call is kept and handed out as a copy
         self._cache["last_query"] = (key, _copied(out))
         return out
 
@@ -176,11 +186,11 @@ class SurfaceQueries(SurfaceGeometry):
         return self.vertex_field_at(query, self.tissue_thickness)
 
 
-def _copied(q: SurfaceQuery) -> SurfaceQuery:
-    """A copy of ``q`` whose arrays share no memory with it."""
+def _copied(q: SurfaceQuery, curvature: bool = True) -> SurfaceQuery:
+    """A copy of ``q`` whose arrays share no memory with it (without the Hessian if not ``curvature``)."""
     return SurfaceQuery(
         gap=q.gap.copy(), normal=q.normal.copy(), closest=q.closest.copy(),
-        hessian=None if q.hessian is None else q.hessian.copy(),
+        hessian=None if q.hessian is None or not curvature else q.hessian.copy(),
         face=None if q.face is None else q.face.copy(),
         barycentric=None if q.barycentric is None else q.barycentric.copy(),
     )

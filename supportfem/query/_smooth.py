@@ -32,15 +32,15 @@ _PATCH_MOVES = 3
 
 def _foot_on(
     x: FloatArray, face: IntArray, b1: FloatArray, b2: FloatArray, arrays: Triple, triangles: IntArray,
-    alpha: float, iterations: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray, Triple, tuple[FloatArray, FloatArray]]:
+    alpha: float, iterations: int, curvature: bool,
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None, Triple, tuple[FloatArray, FloatArray]]:
     """:func:`phong_foot` of ``x`` (3, n) on the patches of ``face`` (n,), from ``(b1, b2)``."""
     vt, cnt, bgt = arrays
     tri = triangles[face]
     corners = (np.take(vt, tri[:, 0], axis=1), np.take(vt, tri[:, 1], axis=1), np.take(vt, tri[:, 2], axis=1))
     normals = (np.take(cnt[0], face, axis=1), np.take(cnt[1], face, axis=1), np.take(cnt[2], face, axis=1))
     grads = (np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1))
-    gap, nrm, mlen, bary, dndx = phong_foot(x, corners, normals, grads, b1, b2, alpha, iterations)
+    gap, nrm, mlen, bary, dndx = phong_foot(x, corners, normals, grads, b1, b2, alpha, iterations, curvature)
     return gap, nrm, mlen, bary, dndx, normals, grads
 
 
@@ -75,7 +75,7 @@ def smooth_query(
     b1 = np.ascontiguousarray(hit.barycentric[:, 1])
     b2 = np.ascontiguousarray(hit.barycentric[:, 2])
     gap, nrm, mlen, (b0, b1, b2), dndx, normals, grads = _foot_on(x, face, b1, b2, arrays, triangles, alpha,
-                                                                  iterations)
+                                                                  iterations, curvature)
     if neighbors is not None:
         for _ in range(_PATCH_MOVES):
             bs = np.stack([b0, b1, b2])
@@ -91,13 +91,16 @@ def smooth_query(
             # start from the flat projection of x on the neighbouring face
             s1 = _dot(np.take(bgt[1], f2, axis=1), xs - v0)
             s2 = _dot(np.take(bgt[2], f2, axis=1), xs - v0)
-            g_, n_, m_, (c0, c1, c2), d_, nn_, gg_ = _foot_on(xs, f2, s1, s2, arrays, triangles, alpha, iterations)
+            g_, n_, m_, (c0, c1, c2), d_, nn_, gg_ = _foot_on(xs, f2, s1, s2, arrays, triangles, alpha,
+                                                                iterations, curvature)
             better = np.minimum(np.minimum(c0, c1), c2) > bmin[sel]
             if not np.any(better):
                 break
             idx, keep = sel[better], better
             face[idx] = f2[keep]
-            gap[idx], mlen[idx], dndx[idx] = g_[keep], m_[keep], d_[keep]
+            gap[idx], mlen[idx] = g_[keep], m_[keep]
+            if dndx is not None and d_ is not None:
+                dndx[idx] = d_[keep]
             nrm[:, idx] = n_[:, keep]
             b0[idx], b1[idx], b2[idx] = c0[keep], c1[keep], c2[keep]
             for full, part in zip((*normals, *grads), (*nn_, *gg_), strict=True):
@@ -108,7 +111,7 @@ def smooth_query(
     bary /= bary.sum(axis=1, keepdims=True)
     closest = np.ascontiguousarray((x - gap * nrm).T)
     hess = None
-    if curvature:
+    if dndx is not None:
         # ∂n/∂x of the normal carried by the exact foot, symmetrised (the interpolated normal field
         # is not a gradient); the shape-operator estimate W (I + g W)⁻¹ only near focal points
         hess = 0.5 * (dndx + np.transpose(dndx, (0, 2, 1)))
@@ -141,7 +144,8 @@ def phong_foot(
     b2: FloatArray,
     alpha: float,
     iterations: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray]:
+    curvature: bool = True,
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None]:
     """Foot of each point on the Phong patch of its face: ``x = S(b) + g n(b)`` solved by Newton.
 
     The foot is the point of the patch whose smooth normal line passes through ``x``: the three
@@ -168,6 +172,9 @@ def phong_foot(
     iterations
         Largest number of Newton updates (3 suffice from the flat foot: the start is within
         ``|g| κ`` of the answer and the rate is quadratic).
+    curvature
+        Compute ``dndx``; ``False`` returns ``None`` in its place (the foot, gap and normal are
+        the same numbers).
 
     Returns
     -------
@@ -175,13 +182,15 @@ def phong_foot(
         (n,) gap [m], (3, n) unit normal, (n,) ``|m|``, the barycentric coordinates
         ``(b0, b1, b2)`` of the foot, each (n,), and (n, 3, 3) ``∂n/∂x`` [1/m] of the normal
         carried by the foot, ``Σ_k ∂n/∂b_k ⊗ ∂b_k/∂x`` with ``∂(b1, b2, g)/∂x = J⁻¹`` (implicit
-        function theorem on ``F = 0``; NaN where ``J`` is singular — a focal point).
+        function theorem on ``F = 0``; NaN where ``J`` is singular — a focal point), or ``None``.
     """
     v0, v1, v2 = corners
     n0, n1, n2 = normals
     e1, e2 = v1 - v0, v2 - v0
     dn1, dn2 = n1 - n0, n2 - n0
     size = np.sqrt(np.maximum(_dot(e1, e1), _dot(e2, e2)))
+    # the face constants e_k·N_i of ∂S/∂b_k, once for all Newton updates
+    en = [(_dot(ek, n0), _dot(ek, n1), _dot(ek, n2)) for ek in (e1, e2)]
     b1 = np.array(b1, dtype=float)
     b2 = np.array(b2, dtype=float)
     gap = np.zeros(len(b1))
@@ -191,10 +200,9 @@ def phong_foot(
         """(n, 3, 3) ``J = [∂S/∂b1 + g ∂n/∂b1, ∂S/∂b2 + g ∂n/∂b2, n]`` and the two ``∂n/∂b_k`` (3, n)."""
         c0, c1, c2 = c
         cols, dns = [], []
-        for ek, ck, nk, dm in ((e1, c1, n1, dn1), (e2, c2, n2, dn2)):
+        for ek, ck, nk, dm, (e0k, e1k, e2k) in ((e1, c1, n1, dn1, en[0]), (e2, c2, n2, dn2, en[1])):
             # ∂S/∂b_k = e_k − α Σ_i [(δ_ik − δ_i0) c_i + b_i (e_k·N_i)] N_i
-            d = ek - alpha * (ck * nk - c0 * n0 + b0 * _dot(ek, n0) * n0 + b1 * _dot(ek, n1) * n1
-                              + b2 * _dot(ek, n2) * n2)
+            d = ek - alpha * (ck * nk - c0 * n0 + b0 * e0k * n0 + b1 * e1k * n1 + b2 * e2k * n2)
             dnk = (dm - _dot(dm, nrm) * nrm) / mlen
             cols.append(d + gap * dnk)
             dns.append(dnk)
@@ -224,15 +232,17 @@ def phong_foot(
         b2[active] = np.clip(b2[active] + step[:, 1], -0.5, 1.5)
         gap[active] += step[:, 2]
     b0 = 1.0 - b1 - b2
-    jac, dns = jacobian(b0, b1, b2, (c0, c1, c2), nrm, mlen, gap)
-    det = np.linalg.det(jac)
-    scale3 = np.abs(np.linalg.det(np.stack([e1, e2, nrm], axis=-1).transpose(1, 0, 2)))
-    regular = np.abs(det) > 1e-3 * scale3
-    dndx = np.full((len(b1), 3, 3), np.nan)
-    if np.any(regular):
-        jinv = np.linalg.inv(jac[regular])  # rows: ∂b1/∂x, ∂b2/∂x, ∂g/∂x
-        dndx[regular] = (dns[0].T[regular][:, :, None] * jinv[:, 0, None, :]
-                         + dns[1].T[regular][:, :, None] * jinv[:, 1, None, :])
+    dndx = None
+    if curvature:
+        jac, dns = jacobian(b0, b1, b2, (c0, c1, c2), nrm, mlen, gap)
+        det = np.linalg.det(jac)
+        scale3 = np.abs(np.linalg.det(np.stack([e1, e2, nrm], axis=-1).transpose(1, 0, 2)))
+        regular = np.abs(det) > 1e-3 * scale3
+        dndx = np.full((len(b1), 3, 3), np.nan)
+        if np.any(regular):
+            jinv = np.linalg.inv(jac[regular])  # rows: ∂b1/∂x, ∂b2/∂x, ∂g/∂x
+            dndx[regular] = (dns[0].T[regular][:, :, None] * jinv[:, 0, None, :]
+                             + dns[1].T[regular][:, :, None] * jinv[:, 1, None, :])
     # the gap of the final foot along its normal (= the Newton gap to round-off where converged)
     gap = _dot(x - s, nrm)
     return gap, nrm, mlen, (b0, b1, b2), dndx
