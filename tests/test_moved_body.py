@@ -122,10 +122,10 @@ def test_repeated_query_returns_an_independent_copy_of_the_same_answer() -> None
     again.gap[:] = 1.0  # the caller's arrays are its own
     third = body.query(pts)
     np.testing.assert_array_equal(third.gap, first.gap)
-    # another hint at the same points is the same state: the same answer (the hint only chooses
-    # where the search starts); no curvature: the same answer without the Hessian
+    # another hint: searched again, the same answer up to the round-off of a foot on an edge
+    # reached from the other face (1e-15 relative); no curvature: the same answer without the Hessian
     hinted = body.query(pts, hint=first.face)
-    np.testing.assert_array_equal(hinted.gap, first.gap)
+    np.testing.assert_allclose(hinted.gap, first.gap, rtol=0.0, atol=1e-14 * body.scale)
     flat = body.query(pts, curvature=False)
     assert flat.hessian is None
-    np.testing.assert_array_equal(flat.gap, first.gap)
+    np.testing.assert_allclose(flat.gap, first.gap, rtol=0.0, atol=1e-14 * body.scale)

@@ -2,18 +2,21 @@
 
 * A query without curvature finds the same foot (gap, normal, face, barycentric coordinates) as
   one with it, bit for bit: only the Hessian block is left out.
-* A repeated query at the same points returns the previous answer whatever its hint; searched
-  afresh from the other hint the answer agrees to round-off (a foot on a facet edge reached from
-  the other face), so the reuse changes nothing beyond round-off.
+* A repeated query at the same points reuses the previous work only where that gives the numbers
+  of a full search: the answer itself for the same hint; with another hint, the smoothed answer
+  where the flat search finds the same facets (else it is computed again: bit for bit what a
+  full search from that hint gives).
 * Curvature asked for after a query without it is computed, and is that of a fresh query.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
-from supportfem.bodies import TriangulatedBody
+from supportfem.bodies import SurfaceQuery, TriangulatedBody, _surface_queries
 from supportfem.errors import InvalidInputError
 
 
@@ -41,23 +44,57 @@ def test_query_without_curvature_finds_the_same_foot(which: int) -> None:
         np.testing.assert_array_equal(getattr(flat, name), getattr(full, name), err_msg=name)
 
 
+def _searched_afresh(body: TriangulatedBody, pts: np.ndarray, hint: np.ndarray | None) -> SurfaceQuery:
+    """``body.query(pts, hint=hint)`` computed in full (the last answer forgotten)."""
+    body._cache.pop("last_query", None)
+    return body.query(pts, hint=hint)
+
+
 @pytest.mark.parametrize("which", [0, 1])
-def test_repeated_query_with_another_hint_reuses_the_answer(which: int) -> None:
-    body = _bodies()[which]
+@pytest.mark.parametrize("hint", ["answer", "elsewhere"])
+def test_repeated_query_with_another_hint_gives_the_numbers_of_a_full_search(which: int, hint: str) -> None:
+    body, reference = _bodies()[which], _bodies()[which]
     pts = _points(body, 2)
     first = body.query(pts)
     assert first.face is not None
-    # a hint from elsewhere on the body: the search starts far from the answer
-    other = np.asarray(np.random.default_rng(3).integers(0, body.n_triangles, len(pts)), dtype=np.int64)
+    np.testing.assert_array_equal(_searched_afresh(reference, pts, None).gap, first.gap)
+    # the faces of the answer (as a solver's next call), or faces from elsewhere on the body
+    other = first.face if hint == "answer" else np.asarray(
+        np.random.default_rng(3).integers(0, body.n_triangles, len(pts)), dtype=np.int64)
     again = body.query(pts, hint=other)
-    assert again.hessian is not None and first.hessian is not None
-    for a, b in ((again.gap, first.gap), (again.normal, first.normal), (again.hessian, first.hessian),
-                 (again.face, first.face)):
-        np.testing.assert_array_equal(a, b)
-    # what the search from that hint finds: the same foot up to round-off
-    fresh = _bodies()[which].query(pts, hint=other)
-    np.testing.assert_allclose(fresh.gap, first.gap, rtol=0.0, atol=1e-14 * body.scale)
-    np.testing.assert_allclose(fresh.normal, first.normal, rtol=0.0, atol=1e-12)
+    full = _searched_afresh(reference, pts, other)
+    assert again.hessian is not None and full.hessian is not None
+    for name in ("gap", "normal", "closest", "hessian", "face", "barycentric"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(full, name), err_msg=name)
+
+
+def test_a_repeated_query_takes_over_the_smoothed_answer_when_the_search_agrees(monkeypatch: pytest.MonkeyPatch
+                                                                                ) -> None:
+    calls = []
+    original = _surface_queries.smooth_query
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        calls.append(1)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(_surface_queries, "smooth_query", counted)
+    taken_over = 0
+    for seed in range(8):
+        body = _bodies()[0]
+        pts = _points(body, 10 + seed, n=12)
+        first = body.query(pts)
+        assert first.face is not None
+        kept = body._cache["last_query"][2]  # the flat hit of that call
+        # where the search from the answer's faces finds the same facets, no second smoothing
+        hit = body.closest_facets(pts, hint=first.face)
+        agrees = bool(np.array_equal(hit.face, kept.face) and np.array_equal(hit.barycentric, kept.barycentric))
+        before = len(calls)
+        again = body.query(pts, hint=first.face)
+        assert len(calls) - before == (0 if agrees else 1)
+        taken_over += agrees
+        if agrees:
+            np.testing.assert_array_equal(again.gap, first.gap)
+    assert taken_over > 0
 
 
 @pytest.mark.parametrize("which", [0, 1])

@@ -76,13 +76,14 @@ class SurfaceQueries(SurfaceGeometry):
         points
             (n, 3) query points [m].
         hint
-            (n,) faces returned by a previous call for nearby points (warm start: it only
-            chooses where the search starts, the answer is exact whatever the hint).
-            A call at the same points as the previous call returns (a copy of) the previous
-            answer without searching again, whatever its hint — the same state gets the same
-            answer, also where a foot on a facet edge could be reached from either face (the
-            two answers differ by round-off, 1e-15 relative) — if the previous call computed
-            the curvature or this one does not need it.
+            (n,) faces returned by a previous call for nearby points (warm start; the answer
+            stays exact). A call at the same points as the previous call reuses its work when
+            that gives the same numbers: with the same hint it returns (a copy of) the previous
+            answer without searching again; with another hint the flat search is repeated, and
+            where it finds the same facets the smoothed answer is taken over (where a closest
+            point on a facet edge is found on the other face, the smoothed foot is computed
+            again: it agrees with the previous one to round-off only). Either way only if the
+            previous call computed the curvature or this one does not need it.
         curvature
             Compute ``hessian`` (n, 3, 3) [1/m]; ``False`` saves time and returns ``None``.
 
@@ -95,11 +96,18 @@ class SurfaceQueries(SurfaceGeometry):
         """
         pts = check_array(points, "points", shape=(None, 3))
         h = self._checked_hint(hint, len(pts))
-        key = pts.tobytes()
-        last = self._cache.get("last_query")
-        if last is not None and last[0] == key and (last[1].hessian is not None or not curvature):
-            return _copied(last[1], curvature)
+        key, hint_key = pts.tobytes(), None if h is None else h.tobytes()
+        last: tuple[bytes, bytes | None, FacetHit, SurfaceQuery] | None = self._cache.get("last_query")
+        if last is not None and (last[0] != key or (curvature and last[3].hessian is None)):
+            last = None
+        if last is not None and last[1] == hint_key:
+            return _copied(last[3], curvature)
         hit = self.closest_facets(pts, hint=h)
+        if last is not None and np.array_equal(hit.face, last[2].face) and np.array_equal(hit.barycentric,
+                                                                                           last[2].barycentric):
+            # the smoothed answer is a function of the points and the flat hit alone
+            self._cache["last_query"] = (key, hint_key, hit, last[3])
+            return _copied(last[3], curvature)
         x = np.ascontiguousarray(pts.T)
         gap, nrm, closest, hess, bary, face = smooth_query(
             x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
@@ -114,9 +122,9 @@ class SurfaceQueries(SurfaceGeometry):
             barycentric=bary,
         )
         # a solver asks again at the same state (a line search's accepted trial, the commit of a
-        # converged step, the start of the next Newton solve, with the faces of the last answer as
-        # the hint): the answer of the last call is kept and handed out as a copy
-        self._cache["last_query"] = (key, _copied(out))
+        # converged step; the start of the next Newton solve, with the faces of the last answer as
+        # the hint): the last call's hit and answer are kept, the answer handed out as a copy
+        self._cache["last_query"] = (key, hint_key, hit, _copied(out))
         return out
 
     _phong_iterations = 6
