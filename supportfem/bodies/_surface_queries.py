@@ -53,15 +53,20 @@ class SurfaceQueries(SurfaceGeometry):
         ``hint`` (n,) are faces of a previous call (warm start; the answer stays exact).
         """
         x = check_array(points, "points", shape=(None, 3))
-        h = None
-        if hint is not None:
-            h = check_array(hint, "hint", shape=(len(x),), dtype=np.int64)
-            if len(h) and (h.min() < 0 or h.max() >= self.n_triangles):
-                raise fail("hint", f"face indices in [0, {self.n_triangles - 1}]", f"{h.min()}..{h.max()}")
+        h = self._checked_hint(hint, len(x))
         if len(x) == 0:
             e = np.empty((0, 3))
             return FacetHit(np.empty(0, dtype=np.int64), e, e.copy(), np.empty(0))
         return self._index().query(x, h)
+
+    def _checked_hint(self, hint: ArrayLike | None, n: int) -> NDArray[np.int64] | None:
+        """``hint`` as (n,) face indices of this body, or ``None``."""
+        if hint is None:
+            return None
+        h: NDArray[np.int64] = check_array(hint, "hint", shape=(n,), dtype=np.int64)
+        if len(h) and (h.min() < 0 or h.max() >= self.n_triangles):
+            raise fail("hint", f"face indices in [0, {self.n_triangles - 1}]", f"{h.min()}..{h.max()}")
+        return h
 
     def query(self, points: ArrayLike, *, hint: ArrayLike | None = None, curvature: bool = True) -> SurfaceQuery:
         """Smoothed closest-point query (see the module docstring).
@@ -71,9 +76,14 @@ class SurfaceQueries(SurfaceGeometry):
         points
             (n, 3) query points [m].
         hint
-            (n,) faces returned by a previous call for nearby points (warm start).
-            A call with the same points, hint and ``curvature`` as the previous call returns
-            (a copy of) the previous answer without searching again.
+            (n,) faces returned by a previous call for nearby points (warm start; the answer
+            stays exact). A call at the same points as the previous call reuses its work when
+            that gives the same numbers: with the same hint it returns (a copy of) the previous
+            answer without searching again; with another hint the flat search is repeated, and
+            where it finds the same facets the smoothed answer is taken over (where a closest
+            point on a facet edge is found on the other face, the smoothed foot is computed
+            again: it agrees with the previous one to round-off only). Either way only if the
+            previous call computed the curvature or this one does not need it.
         curvature
             Compute ``hessian`` (n, 3, 3) [1/m]; ``False`` saves time and returns ``None``.
 
@@ -85,12 +95,19 @@ class SurfaceQueries(SurfaceGeometry):
             smoothed surface), ``hessian``, ``face`` (n,) and ``barycentric`` (n, 3) of the foot.
         """
         pts = check_array(points, "points", shape=(None, 3))
-        h = None if hint is None else check_array(hint, "hint", shape=(len(pts),), dtype=np.int64)
-        key = (pts.tobytes(), None if h is None else h.tobytes(), bool(curvature))
-        last = self._cache.get("last_query")
-        if last is not None and last[0] == key:
-            return _copied(last[1])
+        h = self._checked_hint(hint, len(pts))
+        key, hint_key = pts.tobytes(), None if h is None else h.tobytes()
+        last: tuple[bytes, bytes | None, FacetHit, SurfaceQuery] | None = self._cache.get("last_query")
+        if last is not None and (last[0] != key or (curvature and last[3].hessian is None)):
+            last = None
+        if last is not None and last[1] == hint_key:
+            return _copied(last[3], curvature)
         hit = self.closest_facets(pts, hint=h)
+        if last is not None and np.array_equal(hit.face, last[2].face) and np.array_equal(hit.barycentric,
+                                                                                           last[2].barycentric):
+            # the smoothed answer is a function of the points and the flat hit alone
+            self._cache["last_query"] = (key, hint_key, hit, last[3])
+            return _copied(last[3], curvature)
         x = np.ascontiguousarray(pts.T)
         gap, nrm, closest, hess, bary, face = smooth_query(
             x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
@@ -105,8 +122,9 @@ class SurfaceQueries(SurfaceGeometry):
             barycentric=bary,
         )
         # a solver asks again at the same state (a line search's accepted trial, the commit of a
-        # converged step): the answer of the last call is kept and handed out as a copy
-        self._cache["last_query"] = (key, _copied(out))
+        # converged step; the start of the next Newton solve, with the faces of the last answer as
+        # the hint): the last call's hit and answer are kept, the answer handed out as a copy
+        self._cache["last_query"] = (key, hint_key, hit, _copied(out))
         return out
 
     _phong_iterations = 6
@@ -176,11 +194,11 @@ class SurfaceQueries(SurfaceGeometry):
         return self.vertex_field_at(query, self.tissue_thickness)
 
 
-def _copied(q: SurfaceQuery) -> SurfaceQuery:
-    """A copy of ``q`` whose arrays share no memory with it."""
+def _copied(q: SurfaceQuery, curvature: bool = True) -> SurfaceQuery:
+    """A copy of ``q`` whose arrays share no memory with it (without the Hessian if not ``curvature``)."""
     return SurfaceQuery(
         gap=q.gap.copy(), normal=q.normal.copy(), closest=q.closest.copy(),
-        hessian=None if q.hessian is None else q.hessian.copy(),
+        hessian=None if q.hessian is None or not curvature else q.hessian.copy(),
         face=None if q.face is None else q.face.copy(),
         barycentric=None if q.barycentric is None else q.barycentric.copy(),
     )
