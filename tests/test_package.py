@@ -60,3 +60,20 @@ def test_errors_derive_from_builtins() -> None:
     assert issubclass(sf.ConvergenceError, RuntimeError)
     assert issubclass(sf.MeshReadError, OSError)
     assert issubclass(sf.MissingDependencyError, ImportError)
+
+
+def test_cli_figures_leave_matplotlib_global_state_alone(tmp_path: Path) -> None:
+    # the motion figure of ``supportfem motion`` is drawn on a Figure of its own: pyplot is never
+    # imported and the backend a host program chose is kept
+    code = (
+        "import sys, types, numpy as np, matplotlib; matplotlib.use('svg');"
+        "from supportfem.cli.motion import _figure;"
+        "t = np.linspace(0.0, 1.0, 5);"
+        "r = types.SimpleNamespace(times=t, phases=['a', 'a', 'b', 'b', 'b'],"
+        " metrics={'support_force_N': t + 1.0, 'peak_pressure_kPa': 2.0 * t});"
+        f"_figure({{'uniform': r}}, __import__('pathlib').Path({str(tmp_path / 'f.png')!r}));"
+        "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["svg", "False"]
+    assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

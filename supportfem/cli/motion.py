@@ -66,12 +66,13 @@ def _phases(seq: Any) -> list[str]:
 
 
 def _figure(results: dict[str, Any], path: Path) -> None:
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(8, 5.5))
+    # a Figure of its own (no pyplot): no global backend or figure registry is touched
+    fig = Figure(figsize=(8, 5.5))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
     first = next(iter(results.values()))
     phases = list(first.phases)
     t = first.times
@@ -96,7 +97,6 @@ def _figure(results: dict[str, Any], path: Path) -> None:
     fig.tight_layout()
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=120)
-    plt.close(fig)
 
 
 def run(args: argparse.Namespace) -> int:

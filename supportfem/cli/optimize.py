@@ -136,9 +136,6 @@ def _plots(out: Path, result: Any, space: Any, objective: Any) -> int:
     from ..journal import atomic_write
 
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
         from matplotlib.figure import Figure
     except ImportError:
         print("note: no plots (matplotlib missing: pip install supportfem[plot])", file=sys.stderr)
