@@ -203,11 +203,11 @@ def test_the_trust_step_settings_reach_every_newton_solve_of_the_load_path(monke
             return _original(*args, **kwargs)
 
         monkeypatch.setattr(module, "newton", spy)
-    new = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3)
-    assert seen == {("secant", True)}
-    seen.clear()
-    old = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3, trust_step="shift", shift_memory=False)
+    old = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3)
     assert seen == {("shift", False)}
+    seen.clear()
+    new = sf.solve_wearing(BAND, FABRIC, BODY, element_size=H, friction=0.3, trust_step="secant", shift_memory=True)
+    assert seen == {("secant", True)}
     # on the cylinder the let-go belt has one equilibrium: both globalisations end there
     assert new.converged and old.converged
     np.testing.assert_allclose(new.positions, old.positions, rtol=0.0, atol=1e-9)

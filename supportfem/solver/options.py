@@ -95,13 +95,12 @@ TrustStep = Literal["shift", "scale", "secant"]
 TRUST_STEPS: tuple[TrustStep, ...] = ("shift", "scale", "secant")
 #: iterations a shift that failed (no descent, no acceptable step) bounds the lowering of the shift
 SHIFT_MEMORY = 3
-#: the trust-step handling of the wearing load steps (:class:`WearingOptions`): a sliding belt's
-#: first solves of a step are limited by the trust radius, and a step of ~0.9 of the radius
-#: moves it further per iteration than the ×10 rule's ~1/3
-TRUST_STEP: TrustStep = "secant"
-#: the wearing load steps remember the shift that failed (:class:`WearingOptions`): the shift on an
-#: indefinite tangent otherwise cycles between a failing and a working value
-SHIFT_MEMORY_ON = True
+#: the trust-step handling of the wearing load steps (:class:`WearingOptions`): the ×10 shift rule.
+#: ``"secant"`` (a step of ~0.9 of the radius) takes fewer iterations on most sliding belts but can end
+#: a mirror-symmetric wear in an asymmetric equilibrium (CHANGELOG)
+TRUST_STEP: TrustStep = "shift"
+#: whether the wearing load steps remember the shift that failed (:class:`WearingOptions`)
+SHIFT_MEMORY_ON = False
 
 
 #: relative round-off of a problem energy (a sum of many terms): below ``ENERGY_NOISE · |E|`` a
@@ -259,10 +258,11 @@ class WearingOptions:
         fraction of the contact nodes is at the Coulomb limit ends the solve as ``"sliding"``.
     trust_step, shift_memory
         How the Newton solves of the load steps handle a step longer than the trust radius and
-        lower their shift (:class:`NewtonOptions`): by default the shift is chosen by a secant so
-        that the step is about 0.9 of the radius, and a shift that failed bounds the lowering for
-        :data:`SHIFT_MEMORY` iterations. ``trust_step="shift", shift_memory=False`` is the plain
-        ×10 / ×0.1 shift rule.
+        lower their shift (:class:`NewtonOptions`). The default is the plain ×10 / ×0.1 shift rule;
+        ``trust_step="secant", shift_memory=True`` chooses the shift by a secant so that the step is
+        about 0.9 of the radius and lets a shift that failed bound the lowering for
+        :data:`SHIFT_MEMORY` iterations: fewer Newton iterations on most sliding belts, but on a
+        mirror-symmetric body it can end in an asymmetric equilibrium.
     """
 
     linear_solver: LinearSolverName = LINEAR_SOLVER
