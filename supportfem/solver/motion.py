@@ -20,8 +20,9 @@ bisected frame is a time step of its own length):
   start, ``x_k⁰ = M_k(x_{k−1}) + (x_{k−1} − M_{k−1}(x_{k−2}))`` (``M`` the carrying by material
   coordinates; ``MotionOptions.predictor="extrapolated"``): a belt that slides or relaxes
   steadily over the frames starts where that motion takes it. Without friction the nodes start
-  where they were. The predictor changes the start of a frame's Newton solve, not the equilibrium
-  it ends at.
+  where they were. The predictor changes the start of a frame's Newton solve, not the equations;
+  where most of the contact is at the Coulomb limit the frame's equilibrium need not be unique, and
+  the start can then decide between neighbouring ones (docs/motion.md, "Speed").
 * **one frictional load step** per frame: :func:`~.steps.coulomb_fixed_point` (frozen-limit
   energy minimisations until Coulomb's law holds to ``coulomb_rtol``). A frame that fails is
   retried with the body motion halved (the vertices interpolated linearly between the two

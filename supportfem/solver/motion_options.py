@@ -53,7 +53,8 @@ class MotionOptions:
     predictor
         Start of a frame's solve with friction: ``"extrapolated"`` (default) the belt carried by the
         body plus the last solved step's correction to its carried start; ``"carried"`` the belt
-        carried by the body alone. Both end at the same equilibrium (to the frame tolerance).
+        carried by the body alone. Both solve the same equations; where a frame's frictional
+        equilibrium is not unique they can end at neighbouring ones.
     """
 
     rtol: float = 1e-8
