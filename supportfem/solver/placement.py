@@ -21,6 +21,9 @@ from ..design.mesh import PatternMesh
 
 __all__ = ["place_on_body", "section_hull"]
 
+#: tolerance on an edge parameter for the back crossing at a hull vertex (see :func:`section_hull`)
+VERTEX_SLACK = 1e-9
+
 
 def section_hull(body: Body, height: float, n_points: int = 512) -> FloatArray:
     """The convex hull of the body's section at ``z = height`` resampled at equal arclength.
@@ -40,6 +43,14 @@ def section_hull(body: Body, height: float, n_points: int = 512) -> FloatArray:
         t = (centre[0] - pts[:, 0]) / dx
     y = pts[:, 1] + t * (nxt[:, 1] - pts[:, 1])
     ok = (dx != 0.0) & (t >= 0.0) & (t < 1.0) & (y < centre[1])
+    if not np.any(ok):
+        # the ray passes through a hull vertex (one on the symmetry plane) and the parameters of
+        # both edges meeting there rounded to just outside [0, 1): the centre's x equals the
+        # vertex's up to round-off, so take the edges within VERTEX_SLACK, clipped to them
+        near = (dx != 0.0) & (t >= -VERTEX_SLACK) & (t <= 1.0 + VERTEX_SLACK)
+        t = np.clip(np.where(near, t, 0.0), 0.0, 1.0)
+        y = pts[:, 1] + t * (nxt[:, 1] - pts[:, 1])
+        ok = near & (y < centre[1])
     if np.any(ok):
         e = int(np.flatnonzero(ok)[np.argmin(y[ok])])
         cross = np.array([centre[0], y[e]])
