@@ -129,6 +129,8 @@ def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjec
         lines.append(f"| {label} | {subj.gestational_week:.1f} | {subj.height:.3f} | {subj.mass:.1f} | "
                      + " | ".join(cells) + " |")
     lines += ["", "## Convergence", "", "```", table.format_convergence(), "```", ""]
+    if bad:
+        lines += _failures(bad, wide, n_cases)
     if not bad:
         lines += ["Every solve converged (status `converged` or `no contact`); none is left out of the means.", ""]
     per_task = [t.get("seconds") for t in table.tasks if isinstance(t.get("seconds"), (int, float))]
@@ -146,6 +148,47 @@ def _page(table: Any, args: argparse.Namespace, seconds: float, ran: int, subjec
         "",
     ]
     return "\n".join(lines)
+
+
+def _span(values: list[float], fmt: str) -> str:
+    v = sorted(x for x in values if isinstance(x, (int, float)) and math.isfinite(x))
+    if not v:
+        return "–"
+    return format(v[0], fmt) if v[0] == v[-1] else f"{v[0]:{fmt}}–{v[-1]:{fmt}}"
+
+
+def _failures(bad: list[dict[str, Any]], wide: list[dict[str, Any]], n_cases: int) -> list[str]:
+    """What the solves that did not converge have in common, from their diagnostics and metrics."""
+    from collections import Counter
+
+    from supportfem.solver.options import ACCEPT_RTOL, MAX_BISECTIONS, SLIDE_FRACTION
+
+    def count(key: str) -> str:
+        return ", ".join(f"{k} {n}" for k, n in sorted(Counter(b[key] for b in bad).items()))
+
+    rows = {(r["subject"], r["posture"], r["scheme"]): r for r in wide}
+    subjects = sorted({b["subject"] for b in bad}, key=lambda s: (len(s), s))
+    out = [f"**{len(bad)} of {n_cases} solves did not converge** ({100.0 * len(bad) / max(n_cases, 1):.1f} %), "
+           f"on {len(subjects)} subject(s) ({', '.join(subjects)}). By status: {count('status')}; by posture: "
+           f"{count('posture')}; by scheme: {count('scheme')}. They are left out of the means (the last column "
+           "of the results table counts the solves in each mean).", ""]
+    sliding = [b for b in bad if b["status"] == "sliding"]
+    if sliding:
+        diag = [b["diagnostics"] for b in sliding]
+        met = [rows.get((b["subject"], b["posture"], b["scheme"]), {}) for b in sliding]
+        out += [
+            f"`sliding` ({len(sliding)}): the last release step found no static equilibrium after "
+            f"{MAX_BISECTIONS} bisections while at least {SLIDE_FRACTION:.0%} of the touching nodes were at the "
+            "Coulomb limit (or the contact zone drifted by more than half the band's width). Here the states "
+            f"ended with a residual of {_span([d.get('final_residual') for d in diag], '.1e')} of the force scale "
+            f"(a converged solve: ≤ {ACCEPT_RTOL:g}), after {_span([d.get('iterations') for d in diag], '.0f')} "
+            f"Newton iterations, with a mean slip of {_span([m.get('slip_mm') for m in met], '.1f')} mm, support "
+            f"{_span([m.get('support_force_N') for m in met], '.2f')} N and peak "
+            f"{_span([m.get('peak_pressure_kPa') for m in met], '.2f')} kPa. Such a belt is near an equilibrium "
+            "with most of its contact at the friction limit, on the verge of sliding down the bump, and the "
+            "quasi-static solve does not decide between sticking and sliding. These states are not shown to "
+            "be equilibria and are not used.", ""]
+    return out
 
 
 def _version() -> str:
