@@ -255,7 +255,9 @@ class WearingOptions:
         :data:`DRIFT_MIN`).
     slide_fraction
         With friction, a load step that still fails after all bisections while at least this
-        fraction of the contact nodes is at the Coulomb limit ends the solve as ``"sliding"``.
+        fraction of the contact nodes is at the Coulomb limit ends the solve as ``"sliding"``. That
+        says no equilibrium was found, not that none exists: a belt at the friction limit can have
+        one that more bisections (:class:`LoadPath`) reach.
     trust_step, shift_memory
         How the Newton solves of the load steps handle a step longer than the trust radius and
         lower their shift (:class:`NewtonOptions`). The default is the plain ×10 / ×0.1 shift rule;

@@ -147,7 +147,11 @@ class WearingResult:
     ----------
     status
         ``"converged"``, ``"no contact"`` (equilibrium without touching the body) or
-        ``"sliding"`` (no static equilibrium: the belt slides on / off the body).
+        ``"sliding"`` (no static equilibrium found): either the contact zone drifted beyond the
+        drift limit (the belt slides on / off the body), or the last load step failed after every
+        bisection with at least ``slide_fraction`` of the contact at the Coulomb limit — a belt at
+        the friction limit, for which an equilibrium may still exist that smaller load steps reach
+        (``LoadPath(max_bisections=...)``). Not an equilibrium either way.
     iterations
         Newton iterations over all load steps.
     pattern_coords
