@@ -4,10 +4,24 @@ The search works in the *unit box* ``z = (x − lower) / (upper − lower)``; th
 ``D = {z ∈ [0, 1]^d : G z ≤ h}`` with ``G = A_ub · diag(upper − lower)`` and
 ``h = b_ub − A_ub · lower`` (the same set, so feasibility in ``z`` is feasibility in ``x``).
 
-* :attr:`Polytope.centre` — the Chebyshev centre (the centre of the largest inscribed ball, a
-  linear program): the interior point every other operation starts from.
-* :meth:`Polytope.uniform` — uniform samples of ``D`` by hit-and-run (64 chains started at the
-  centre, random directions, exact chords, a burn-in and thinning).
+* :attr:`Polytope.centre` — the *analytic centre*, the minimiser of the log barrier
+  ``φ(z) = −Σ_i log(b_i − a_i·z)`` over all faces ``A z ≤ b`` (box included), found by damped
+  Newton (step ``1/(1 + λ)`` with the Newton decrement ``λ``, which stays feasible because ``φ``
+  is self-concordant) from the Chebyshev centre (the centre of the largest inscribed ball, a
+  linear program, which also proves ``D`` has an interior). Unlike the Chebyshev centre, which
+  is any point of an optimal face of its LP (for the box with the step limits of eq. 9 a corner
+  at ``z_i ≈ δ/√2``), the analytic centre is unique and central: on a polytope symmetric about
+  a point it is that point.
+* :meth:`Polytope.uniform` — uniform samples of ``D`` by hit-and-run on the *rounded* polytope:
+  64 chains start at the centre; each step draws a direction ``L g/‖L g‖`` (``g`` standard
+  normal, ``L Lᵀ = H⁻¹`` with ``H = ∇²φ`` at the centre, the axes of the Dikin ellipsoid, which
+  lies inside ``D`` while ``D`` lies inside it scaled by the number of faces) and moves to a
+  uniform point of the exact chord through the chain's point in that direction. The direction
+  law is symmetric (``±`` equally likely), so the kernel is symmetric and the uniform law of
+  ``D`` is its stationary law; drawing the directions in the Dikin metric makes a thin polytope
+  (a tube along the diagonal, as the step limits make it) as easy to cross as a ball, so a short
+  burn-in mixes (the tests compare the samples with exact marginals of thin and skewed
+  polytopes).
 * :meth:`Polytope.latin_hypercube` — a space-filling design of exactly ``n`` feasible points:
   a large uniform sample of ``D`` is moved to the *quantile space* of ``D`` (each coordinate
   replaced by its empirical marginal CDF, so every coordinate is uniform on [0, 1] over ``D``);
@@ -32,7 +46,10 @@ from scipy.stats import qmc
 from .._typing import FloatArray
 from .._validation import fail
 
+SAMPLER = "hit-and-run, Dikin-rounded directions, from the analytic centre"
+"""The name of the sampling scheme (part of a search journal's key: another scheme draws other points)."""
 _CHAINS = 64
+_NEWTON = 100  # damped-Newton iterations for the analytic centre (quadratic once λ < 1/4: ~10-30 in practice)
 
 
 class Polytope:
@@ -46,7 +63,9 @@ class Polytope:
         eye = np.eye(self.dim)
         self.A = np.vstack([self.G, eye, -eye])
         self.b = np.concatenate([self.h, np.ones(self.dim), np.zeros(self.dim)])
-        self.centre, self.radius = self._chebyshev()  # (d,) unit-box coordinates, radius
+        cheb, self.radius = self._chebyshev()  # (d,) unit-box coordinates, radius of the inscribed ball
+        self.centre, hessian = self._analytic_centre(cheb)
+        self._directions = np.linalg.cholesky(np.linalg.inv(hessian))  # L, L Lᵀ = H⁻¹
 
     # -------------------------------------------------------------------------------------- centre
     def _chebyshev(self) -> tuple[FloatArray, float]:
@@ -60,6 +79,23 @@ class Polytope:
                        "the bounds", "an empty or flat feasible set" if res.status in (0, 2) else res.message)
         return np.asarray(res.x[:-1], dtype=float), float(res.x[-1])
 
+    def _analytic_centre(self, z: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The minimiser of ``φ`` from the interior point ``z`` and the Hessian ``∇²φ`` there."""
+        for _ in range(_NEWTON):
+            s = self.b - self.A @ z  # > 0
+            g = self.A.T @ (1.0 / s)
+            H = self.A.T @ (self.A / s[:, None] ** 2)
+            dz = -np.linalg.solve(H, g)
+            lam = float(np.sqrt(max(-g @ dz, 0.0)))  # Newton decrement
+            z = z + dz / (1.0 + lam) if lam > 0.25 else z + dz
+            if lam < 1e-10:
+                break
+        s = self.b - self.A @ z
+        if np.any(s <= 0.0):  # cannot happen in exact arithmetic (self-concordance); guard round-off
+            raise fail("A_ub", "constraints A_ub x <= b_ub that leave a feasible set with an interior within "
+                       "the bounds", "a feasible set too thin to centre a point in (slack <= 0 at the centre)")
+        return z, self.A.T @ (self.A / s[:, None] ** 2)
+
     def violation(self, z: FloatArray) -> FloatArray:
         """(n,) largest ``max(A z − b)`` of each row of ``z`` (n, d) (≤ 0 inside)."""
         zz = np.atleast_2d(np.asarray(z, dtype=float))
@@ -67,14 +103,18 @@ class Polytope:
 
     # -------------------------------------------------------------------------------------- sampling
     def uniform(self, n: int, rng: np.random.Generator, *, burn: int = 200, thin: int | None = None) -> FloatArray:
-        """(n, d) approximately uniform points of the polytope (hit-and-run)."""
+        """(n, d) approximately uniform points of the polytope (rounded hit-and-run, see the module docstring).
+
+        ``burn`` steps of every chain are discarded, then every ``thin``-th point of each chain is
+        kept (default ``max(4, 2 d)``).
+        """
         d = self.dim
         thin = thin if thin is not None else max(4, 2 * d)
         z = np.repeat(self.centre[None, :], _CHAINS, axis=0)
         out: list[FloatArray] = []
         steps = burn + thin * int(np.ceil(n / _CHAINS))
         for k in range(steps):
-            u = rng.standard_normal((_CHAINS, d))
+            u = rng.standard_normal((_CHAINS, d)) @ self._directions.T
             u /= np.linalg.norm(u, axis=1, keepdims=True)
             au = u @ self.A.T  # (chains, m)
             slack = self.b[None, :] - z @ self.A.T  # >= 0

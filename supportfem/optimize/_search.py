@@ -55,7 +55,7 @@ from .._typing import FloatArray
 from .._validation import check_array, check_int, check_real, fail
 from ..journal import Journal
 from ._evaluations import Evaluation, Infeasible, _apply_constraints, _Call, _evaluation
-from ._polytope import Polytope
+from ._polytope import SAMPLER, Polytope
 from ._surrogate import propose
 
 __all__ = ["Evaluation", "Infeasible", "OptimizeResult", "maximize"]
@@ -354,10 +354,14 @@ def maximize(
 
 def search_settings(lower: FloatArray, upper: FloatArray, A: FloatArray, b: FloatArray, n_initial: int,
                     n_rounds: int, batch_size: int, xi: float, seed: int, objective: Any) -> dict[str, Any]:
-    """The settings that key a search's journal (JSON-able)."""
+    """The settings that key a search's journal (JSON-able).
+
+    ``"sampler"`` names the feasible-set sampler (:data:`SAMPLER`): the points a seed draws depend
+    on it, so a journal written with another sampler is not resumed.
+    """
     return {"bounds": np.column_stack([lower, upper]).tolist(), "A_ub": A.tolist(), "b_ub": b.tolist(),
             "n_initial": n_initial, "n_rounds": n_rounds, "batch_size": batch_size, "xi": xi, "seed": seed,
-            "objective": objective}
+            "objective": objective, "sampler": SAMPLER}
 
 
 def _open_journal(journal: Any, settings: dict[str, Any]) -> Journal | None:
