@@ -169,11 +169,32 @@ def test_failed_solve_is_a_failed_evaluation_not_the_end_of_the_run(tmp_path: Pa
     assert len(rec) == 4
 
 
+def test_postures_in_parallel_equal_serial() -> None:
+    """The objective's executor runs the posture solves of one design in parallel: same Q and info."""
+    import pickle
+    from concurrent.futures import ThreadPoolExecutor
+
+    from test_study import fake_solve
+
+    space = BeltDesignSpace(levels=None, front_width=None, dip_angle_deg=None, clearance=None)
+    postures = ("standing", "walking", "sitting")
+    serial = BeltObjective(space, postures=postures, resolution=0.03, solve=fake_solve, pressure_limit=1e9)
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        pooled = BeltObjective(space, postures=postures, resolution=0.03, solve=fake_solve, pressure_limit=1e9,
+                               executor=pool)
+        assert pooled(np.array([0.2])) == serial(np.array([0.2]))
+        assert pooled.journal_key == serial.journal_key
+        assert pickle.loads(pickle.dumps(pooled)).executor is None
+    with pytest.raises(InvalidInputError, match="'executor'"):
+        BeltObjective(space, executor=4)  # type: ignore[arg-type]
+
+
 def test_cli_optimize_rejects_bad_options(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["optimize", "--budget", "24"]) == 2
     assert "--budget" in capsys.readouterr().err
     assert main(["optimize", "--postures", "lying"]) == 2
     assert main(["optimize", "--jobs", "0"]) == 2
+    assert main(["optimize", "--batch", "0"]) == 2
 
 
 # ------------------------------------------------------------------------------------------- real solves

@@ -32,12 +32,15 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     "for the largest design score Q (eq. 8) over the postures, with p_max <= p_lim as a "
                     "constraint. Journalled: an interrupted run resumes where it stopped.")
     p.add_argument("--budget", default="24+30", metavar="N0+R",
-                   help="initial designs + search rounds (default 24+30); every round evaluates --jobs designs")
+                   help="initial designs + search rounds (default 24+30); every round evaluates --batch designs")
     p.add_argument("--postures", default=",".join(_POSTURES), help="comma-separated postures (default all four)")
     p.add_argument("--aggregate", default="mean", choices=("mean", "worst"), help="Q over postures (default mean)")
     p.add_argument("--quick", action="store_true", help="coarse setting (belt elements 2.5 cm, torso 1 cm)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="designs evaluated in parallel per round (a process pool, kriging-believer batches; default 1)")
+                   help="worker processes (default 1): with --batch 1 they solve the postures of each design in "
+                        "parallel, with --batch Q > 1 the Q designs of a round")
+    p.add_argument("--batch", type=int, default=1, metavar="Q",
+                   help="designs proposed per round (kriging-believer batches; default 1)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--xi", type=float, default=2.0, help="UCB exploration weight (default 2)")
     p.add_argument("--strategy", default="surrogate", choices=("surrogate", "random"),
@@ -73,9 +76,10 @@ def run(args: argparse.Namespace) -> int:
         raise BadOption(f"--postures must be a comma-separated list of {', '.join(_POSTURES)}. Got {args.postures!r}.")
     if args.jobs < 1:
         raise BadOption(f"--jobs must be at least 1. Got {args.jobs}.")
+    if args.batch < 1:
+        raise BadOption(f"--batch must be at least 1. Got {args.batch}.")
     h, res = (0.025, 0.01) if args.quick else (0.015, 0.005)
     space = BeltDesignSpace()
-    objective = BeltObjective(space, postures=postures, aggregate=args.aggregate, element_size=h, resolution=res)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     journal = out / "journal.jsonl"
@@ -87,10 +91,15 @@ def run(args: argparse.Namespace) -> int:
     from ..study.executors import close_executor
 
     executor = process_pool(args.jobs) if args.jobs > 1 else None
+    # one level of parallelism: the designs of a batch, or else the postures of each design
+    per_design = executor if args.batch == 1 else None
+    objective = BeltObjective(space, postures=postures, aggregate=args.aggregate, element_size=h, resolution=res,
+                              executor=per_design)
     interrupted = True
     try:
         result = maximize(objective, space.bounds(), A_ub=A, b_ub=b, n_initial=n0, n_rounds=nr, xi=args.xi,
-                          batch_size=args.jobs, executor=executor, journal=journal, seed=args.seed,
+                          batch_size=args.batch, executor=None if args.batch == 1 else executor, journal=journal,
+                          seed=args.seed,
                           progress=not args.no_progress, strategy=args.strategy)
         interrupted = False
     finally:

@@ -34,6 +34,7 @@ failed evaluation).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -249,6 +250,14 @@ class BeltObjective:
     motion_solve
         The motion function ``(design, torso, sequence, **kw) -> MotionResult`` (default
         :func:`supportfem.motion.design_motion`).
+    executor
+        Where the solves of *one* evaluation run (every body × posture is a task of
+        :func:`~supportfem.study.compare_schemes`): ``None`` (default) one after the other in this
+        process; a :class:`concurrent.futures.Executor` (e.g. :func:`supportfem.study.process_pool`)
+        in parallel, so a search that evaluates one design per round still uses several cores. The
+        result does not depend on it (the tasks are the same solves), so it is not part of
+        :attr:`journal_key`; it is dropped when the objective is pickled (an objective sent to a
+        worker of :func:`maximize`'s own executor solves serially there). Not shut down here.
     """
 
     space: BeltDesignSpace
@@ -263,6 +272,7 @@ class BeltObjective:
     solve: Callable[..., Any] | None = None
     sequence: Any = None
     motion_solve: Callable[..., Any] | None = None
+    executor: Executor | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         from ..study import DEFAULT_POSTURES
@@ -294,6 +304,14 @@ class BeltObjective:
         if self.motion_solve is not None and not callable(self.motion_solve):
             raise fail("motion_solve", "None or a callable (design, torso, sequence, **kw) -> MotionResult",
                        type(self.motion_solve).__name__)
+        if self.executor is not None and not callable(getattr(self.executor, "submit", None)):
+            raise fail("executor", "None or a concurrent.futures.Executor (with submit())",
+                       type(self.executor).__name__)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["executor"] = None  # a pool does not travel to a worker
+        return state
 
     @property
     def p_lim(self) -> float:
@@ -329,7 +347,8 @@ class BeltObjective:
             return {"optimized": self.space.design(xx, body)}
 
         table = compare_schemes(subjects, designs, list(self.postures), element_size=self.element_size,
-                                friction=self.friction, executor="serial", params=self.params, zones=False,
+                                friction=self.friction, executor="serial" if self.executor is None else self.executor,
+                                params=self.params, zones=False,
                                 torso_resolution=self.resolution, solve=self.solve)
         return table.wide()
 
@@ -361,7 +380,8 @@ def _name(f: Callable[..., Any] | None) -> str | None:
 
 
 _REPORTED = ("design_score", "support_force_N", "support_efficiency", "peak_pressure_kPa", "mean_pressure_kPa",
-             "pressure_fluctuation_kPa", "coordination_error_mm", "comfort_index", "manufacturing_complexity")
+             "pressure_fluctuation_kPa", "coordination_error_mm", "comfort_index", "manufacturing_complexity",
+             "iterations")
 
 
 def _summary(rows: Sequence[Mapping[str, Any]], peak_key: str) -> dict[str, Any]:
