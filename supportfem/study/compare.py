@@ -233,7 +233,8 @@ def compare_schemes(
     zones
         Also tabulate the per-zone metrics.
     torso_resolution
-        Resolution [m] of torsos built from :class:`SubjectParameters`.
+        Resolution [m] of torsos built from :class:`SubjectParameters`; a body passed as an object
+        (e.g. a :class:`PregnantTorso`) keeps its own resolution.
     solve
         The solve function (default :func:`supportfem.solve_wearing`); a module-level function for
         process pools.
