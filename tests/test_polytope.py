@@ -14,12 +14,17 @@ hit-and-run with isotropic directions from the Chebyshev centre and 200 steps of
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from supportfem.optimize._polytope import Polytope
+from supportfem.errors import JournalMismatchError
+from supportfem.journal import settings_key
+from supportfem.optimize import maximize
+from supportfem.optimize._polytope import SAMPLER, Polytope
 
 KS_TOL = 0.05
 DELTA = 0.05
@@ -114,3 +119,19 @@ def test_latin_hypercube_is_nearly_stratified_on_the_box(seed: int) -> None:
     assert z.shape == (16, 4) and np.all(poly.violation(z) <= 0.0)
     filled = [len(set(np.floor(z[:, k] * 16).astype(int))) for k in range(4)]
     assert min(filled) >= 12 and np.mean(filled) >= 13.5, filled
+
+
+def test_a_journal_of_another_sampler_is_not_resumed(tmp_path: Path) -> None:
+    """The sampler's name is part of the key: a journal written by another sampler (here: the header of
+    one without the name, as before it was keyed) is refused, not continued with other points."""
+    box = np.array([[0.0, 1.0]] * 2)
+    path = tmp_path / "j.jsonl"
+    maximize(lambda x: -float(np.sum(x**2)), box, n_initial=3, n_rounds=0, seed=1, journal=path)
+    lines = path.read_text().splitlines()
+    header = json.loads(lines[0])
+    assert header["settings"]["search"]["sampler"] == SAMPLER
+    del header["settings"]["search"]["sampler"]
+    header["key"] = settings_key({"kind": header["kind"], "settings": header["settings"]})
+    path.write_text("\n".join([json.dumps(header, sort_keys=True), *lines[1:]]) + "\n")
+    with pytest.raises(JournalMismatchError, match="sampler"):
+        maximize(lambda x: -float(np.sum(x**2)), box, n_initial=3, n_rounds=0, seed=1, journal=path)
