@@ -62,11 +62,11 @@ def test_phong_foot_equals_a_reference_newton(alpha: float) -> None:
     bg = body._bary_gradients()[hit.face]
     grads = (np.ascontiguousarray(bg[:, 1].T), np.ascontiguousarray(bg[:, 2].T))
     b1, b2 = hit.barycentric[:, 1].copy(), hit.barycentric[:, 2].copy()
-    gap, nrm, _, (_, f1, f2), dndx = phong_foot(np.ascontiguousarray(pts.T), corners, normals, grads, b1, b2,
-                                                  alpha, 12)
-    assert dndx is not None
+    gap, nrm, _, (_, f1, f2), dndx, jfoot = phong_foot(np.ascontiguousarray(pts.T), corners, normals, grads, b1,
+                                                         b2, alpha, 12)
+    assert dndx is not None and jfoot is not None
     flat = phong_foot(np.ascontiguousarray(pts.T), corners, normals, grads, b1, b2, alpha, 12, curvature=False)
-    assert flat[4] is None
+    assert flat[4] is None and flat[5] is None
     np.testing.assert_array_equal(flat[0], gap)  # the same foot without the ∂n/∂x block
     edge = float(np.max(np.linalg.norm(corners[1] - corners[0], axis=0)))
     for k in range(n):
@@ -83,3 +83,5 @@ def test_phong_foot_equals_a_reference_newton(alpha: float) -> None:
               for e in np.eye(2)]
         ref = np.outer(dn[0], jinv[0]) + np.outer(dn[1], jinv[1])
         np.testing.assert_allclose(dndx[k], ref, rtol=0.0, atol=1e-6 * np.abs(ref).max())
+        # the reference J is by central differences
+        np.testing.assert_allclose(jfoot[k], jinv, rtol=0.0, atol=1e-6 * np.abs(jinv).max())

@@ -109,7 +109,7 @@ class SurfaceQueries(SurfaceGeometry):
             self._cache["last_query"] = (key, hint_key, hit, last[3])
             return _copied(last[3], curvature)
         x = np.ascontiguousarray(pts.T)
-        gap, nrm, closest, hess, bary, face = smooth_query(
+        gap, nrm, closest, hess, bary, face, jn, jfoot = smooth_query(
             x, hit, self._coordinate_major(), self.triangles, self.phong_factor, self._phong_iterations, curvature,
             self.topology.neighbors,
         )
@@ -120,6 +120,8 @@ class SurfaceQueries(SurfaceGeometry):
             hessian=hess,
             face=face,
             barycentric=bary,
+            normal_jacobian=jn,
+            foot_jacobian=jfoot,
         )
         # a solver asks again at the same state (a line search's accepted trial, the commit of a
         # converged step; the start of the next Newton solve, with the faces of the last answer as
@@ -193,6 +195,16 @@ class SurfaceQueries(SurfaceGeometry):
             return None
         return self.vertex_field_at(query, self.tissue_thickness)
 
+    def tissue_thickness_gradient(self, query: SurfaceQuery) -> FloatArray | None:
+        """(n, 3) gradient [m/m] of :meth:`tissue_thickness_at` with respect to the query points
+        (through the feet's barycentric coordinates), or ``None`` without thickness data or
+        without the query's ``foot_jacobian``; zero at focal points."""
+        if self.tissue_thickness is None or query.foot_jacobian is None or query.face is None:
+            return None
+        t = np.asarray(self.tissue_thickness, dtype=float)[self.triangles[query.face]]  # (n, 3)
+        jb = np.nan_to_num(query.foot_jacobian[:, :2, :])  # ∂b1/∂x, ∂b2/∂x (n, 2, 3)
+        return np.asarray((t[:, 1] - t[:, 0])[:, None] * jb[:, 0] + (t[:, 2] - t[:, 0])[:, None] * jb[:, 1])
+
 
 def _copied(q: SurfaceQuery, curvature: bool = True) -> SurfaceQuery:
     """A copy of ``q`` whose arrays share no memory with it (without the Hessian if not ``curvature``)."""
@@ -201,4 +213,6 @@ def _copied(q: SurfaceQuery, curvature: bool = True) -> SurfaceQuery:
         hessian=None if q.hessian is None or not curvature else q.hessian.copy(),
         face=None if q.face is None else q.face.copy(),
         barycentric=None if q.barycentric is None else q.barycentric.copy(),
+        normal_jacobian=None if q.normal_jacobian is None or not curvature else q.normal_jacobian.copy(),
+        foot_jacobian=None if q.foot_jacobian is None or not curvature else q.foot_jacobian.copy(),
     )

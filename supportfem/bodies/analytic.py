@@ -62,6 +62,13 @@ class SurfaceQuery:
         (n,) index of the closest triangle for triangulated bodies, else ``None``.
     barycentric
         (n, 3) barycentric coordinates of the closest point in ``face``, else ``None``.
+    normal_jacobian
+        (n, 3, 3) ``∂n/∂x`` [1/m] of the normal carried by the closest point where it is not the
+        (symmetric) ``hessian`` — a smoothed surface whose normal field is interpolated — else ``None``.
+    foot_jacobian
+        (n, 3, 3) ``∂(b1, b2, g)/∂x`` of a smoothed triangulated surface (rows: the gradients of two
+        barycentric coordinates of the foot [1/m] and of the gap, which differs from ``normal`` by
+        ~1e-3 there; NaN rows at focal points), else ``None`` (then ``∇g = normal``).
     """
 
     gap: FloatArray
@@ -70,6 +77,8 @@ class SurfaceQuery:
     hessian: FloatArray | None = None
     face: NDArray[np.int64] | None = None
     barycentric: FloatArray | None = None
+    normal_jacobian: FloatArray | None = None
+    foot_jacobian: FloatArray | None = None
 
 
 @runtime_checkable

@@ -33,15 +33,16 @@ _PATCH_MOVES = 3
 def _foot_on(
     x: FloatArray, face: IntArray, b1: FloatArray, b2: FloatArray, arrays: Triple, triangles: IntArray,
     alpha: float, iterations: int, curvature: bool,
-) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None, Triple, tuple[FloatArray, FloatArray]]:
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None, FloatArray | None, Triple,
+           tuple[FloatArray, FloatArray]]:
     """:func:`phong_foot` of ``x`` (3, n) on the patches of ``face`` (n,), from ``(b1, b2)``."""
     vt, cnt, bgt = arrays
     tri = triangles[face]
     corners = (np.take(vt, tri[:, 0], axis=1), np.take(vt, tri[:, 1], axis=1), np.take(vt, tri[:, 2], axis=1))
     normals = (np.take(cnt[0], face, axis=1), np.take(cnt[1], face, axis=1), np.take(cnt[2], face, axis=1))
     grads = (np.take(bgt[1], face, axis=1), np.take(bgt[2], face, axis=1))
-    gap, nrm, mlen, bary, dndx = phong_foot(x, corners, normals, grads, b1, b2, alpha, iterations, curvature)
-    return gap, nrm, mlen, bary, dndx, normals, grads
+    gap, nrm, mlen, bary, dndx, jinv = phong_foot(x, corners, normals, grads, b1, b2, alpha, iterations, curvature)
+    return gap, nrm, mlen, bary, dndx, jinv, normals, grads
 
 
 def smooth_query(
@@ -53,13 +54,16 @@ def smooth_query(
     iterations: int,
     curvature: bool,
     neighbors: IntArray | None = None,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None, FloatArray, IntArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray | None, FloatArray, IntArray, FloatArray | None,
+           FloatArray | None]:
     """Smoothed gap, normal, foot and Hessian at the flat closest points ``hit`` of ``x`` (3, n).
 
     ``arrays`` are the coordinate-major vertices (3, n_vertices), corner normals
     (3 corners, 3, m) and barycentric gradients (3, 3, m) [1/m]. Returns ``gap`` (n,) [m],
     ``normal`` (n, 3), ``closest`` (n, 3) [m], ``hessian`` (n, 3, 3) [1/m] or ``None``, the
-    barycentric coordinates (n, 3) of the foot and the face (n,) whose patch holds it.
+    barycentric coordinates (n, 3) of the foot, the face (n,) whose patch holds it, the
+    unsymmetrised ``∂n/∂x`` (n, 3, 3) [1/m] and the foot Jacobian ``∂(b1, b2, g)/∂x`` (n, 3, 3)
+    (NaN rows at focal points), the last two ``None`` without ``curvature``.
 
     With ``neighbors`` (m, 3) (the face across the edge opposite each corner), a foot that falls
     outside the face it was computed on is recomputed on the patch across that edge and kept if
@@ -74,7 +78,7 @@ def smooth_query(
     face = np.array(hit.face, dtype=np.int64)
     b1 = np.ascontiguousarray(hit.barycentric[:, 1])
     b2 = np.ascontiguousarray(hit.barycentric[:, 2])
-    gap, nrm, mlen, (b0, b1, b2), dndx, normals, grads = _foot_on(x, face, b1, b2, arrays, triangles, alpha,
+    gap, nrm, mlen, (b0, b1, b2), dndx, jinv, normals, grads = _foot_on(x, face, b1, b2, arrays, triangles, alpha,
                                                                   iterations, curvature)
     if neighbors is not None:
         for _ in range(_PATCH_MOVES):
@@ -91,7 +95,7 @@ def smooth_query(
             # start from the flat projection of x on the neighbouring face
             s1 = _dot(np.take(bgt[1], f2, axis=1), xs - v0)
             s2 = _dot(np.take(bgt[2], f2, axis=1), xs - v0)
-            g_, n_, m_, (c0, c1, c2), d_, nn_, gg_ = _foot_on(xs, f2, s1, s2, arrays, triangles, alpha,
+            g_, n_, m_, (c0, c1, c2), d_, j_, nn_, gg_ = _foot_on(xs, f2, s1, s2, arrays, triangles, alpha,
                                                                 iterations, curvature)
             better = np.minimum(np.minimum(c0, c1), c2) > bmin[sel]
             if not np.any(better):
@@ -101,6 +105,8 @@ def smooth_query(
             gap[idx], mlen[idx] = g_[keep], m_[keep]
             if dndx is not None and d_ is not None:
                 dndx[idx] = d_[keep]
+            if jinv is not None and j_ is not None:
+                jinv[idx] = j_[keep]
             nrm[:, idx] = n_[:, keep]
             b0[idx], b1[idx], b2[idx] = c0[keep], c1[keep], c2[keep]
             for full, part in zip((*normals, *grads), (*nn_, *gg_), strict=True):
@@ -110,7 +116,7 @@ def smooth_query(
     bary = np.clip(np.stack([b0, b1, b2], axis=1), 0.0, None)
     bary /= bary.sum(axis=1, keepdims=True)
     closest = np.ascontiguousarray((x - gap * nrm).T)
-    hess = None
+    hess = jn = None
     if dndx is not None:
         # ∂n/∂x of the normal carried by the exact foot, symmetrised (the interpolated normal field
         # is not a gradient); the shape-operator estimate W (I + g W)⁻¹ only near focal points
@@ -120,7 +126,8 @@ def smooth_query(
             sel = np.flatnonzero(bad)
             hess[sel] = distance_hessian(nrm[:, sel], mlen[sel], (n0[:, sel], n1[:, sel], n2[:, sel]),
                                          (g1[:, sel], g2[:, sel]), gap[sel])
-    return gap, np.ascontiguousarray(nrm.T), closest, hess, bary, face
+        jn = np.where(bad[:, None, None], hess, dndx)
+    return gap, np.ascontiguousarray(nrm.T), closest, hess, bary, face, jn, jinv
 
 
 def barycentric_gradients(a: FloatArray, b: FloatArray, c: FloatArray) -> FloatArray:
@@ -145,7 +152,7 @@ def phong_foot(
     alpha: float,
     iterations: int,
     curvature: bool = True,
-) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None]:
+) -> tuple[FloatArray, FloatArray, FloatArray, Triple, FloatArray | None, FloatArray | None]:
     """Foot of each point on the Phong patch of its face: ``x = S(b) + g n(b)`` solved by Newton.
 
     The foot is the point of the patch whose smooth normal line passes through ``x``: the three
@@ -178,11 +185,12 @@ def phong_foot(
 
     Returns
     -------
-    gap, nrm, mlen, bary, dndx
+    gap, nrm, mlen, bary, dndx, jinv
         (n,) gap [m], (3, n) unit normal, (n,) ``|m|``, the barycentric coordinates
-        ``(b0, b1, b2)`` of the foot, each (n,), and (n, 3, 3) ``∂n/∂x`` [1/m] of the normal
-        carried by the foot, ``Σ_k ∂n/∂b_k ⊗ ∂b_k/∂x`` with ``∂(b1, b2, g)/∂x = J⁻¹`` (implicit
-        function theorem on ``F = 0``; NaN where ``J`` is singular — a focal point), or ``None``.
+        ``(b0, b1, b2)`` of the foot, each (n,), (n, 3, 3) ``∂n/∂x`` [1/m] of the normal
+        carried by the foot, ``Σ_k ∂n/∂b_k ⊗ ∂b_k/∂x``, and (n, 3, 3) ``J⁻¹ = ∂(b1, b2, g)/∂x``
+        (rows ∂b1/∂x [1/m], ∂b2/∂x [1/m], ∂g/∂x; implicit function theorem on ``F = 0``); both NaN
+        where ``J`` is singular (a focal point), or both ``None`` without ``curvature``.
     """
     v0, v1, v2 = corners
     n0, n1, n2 = normals
@@ -232,20 +240,22 @@ def phong_foot(
         b2[active] = np.clip(b2[active] + step[:, 1], -0.5, 1.5)
         gap[active] += step[:, 2]
     b0 = 1.0 - b1 - b2
-    dndx = None
+    dndx = jfull = None
     if curvature:
         jac, dns = jacobian(b0, b1, b2, (c0, c1, c2), nrm, mlen, gap)
         det = np.linalg.det(jac)
         scale3 = np.abs(np.linalg.det(np.stack([e1, e2, nrm], axis=-1).transpose(1, 0, 2)))
         regular = np.abs(det) > 1e-3 * scale3
         dndx = np.full((len(b1), 3, 3), np.nan)
+        jfull = np.full((len(b1), 3, 3), np.nan)
         if np.any(regular):
             jinv = np.linalg.inv(jac[regular])  # rows: ∂b1/∂x, ∂b2/∂x, ∂g/∂x
+            jfull[regular] = jinv
             dndx[regular] = (dns[0].T[regular][:, :, None] * jinv[:, 0, None, :]
                              + dns[1].T[regular][:, :, None] * jinv[:, 1, None, :])
     # the gap of the final foot along its normal (= the Newton gap to round-off where converged)
     gap = _dot(x - s, nrm)
-    return gap, nrm, mlen, (b0, b1, b2), dndx
+    return gap, nrm, mlen, (b0, b1, b2), dndx, jfull
 
 
 def _dot(a: FloatArray, b: FloatArray) -> FloatArray:

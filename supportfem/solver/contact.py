@@ -26,16 +26,21 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from .._typing import BoolArray, FloatArray
+from .._validation import check_choice
 from ..bodies.analytic import Body, SurfaceQuery
 from ..materials.contact_law import NormalContactLaw
 
-__all__ = ["ContactEvaluation", "NodalContact", "stick_trial"]
+__all__ = ["ContactEvaluation", "ContactTangent", "NodalContact", "stick_trial"]
+
+#: how :meth:`NodalContact.evaluate` differentiates the normal force (see :class:`NodalContact`)
+ContactTangent = Literal["smoothed", "exact"]
 
 
 def _saturation(r: NDArray[np.float64], delta: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -110,6 +115,13 @@ class NodalContact:
     predictor_depth
         At the first iteration of a load step, nodes touching the surface get the normal stiffness
         of this indentation [m] in the tangent (the residual is unchanged).
+    tangent
+        ``"smoothed"`` (default): the normal force's derivative is taken along the normal, with
+        ``∂p/∂g`` only and the symmetric ``hessian`` for ``∂n/∂x`` — exact on the analytic bodies,
+        within a few per cent on a smoothed triangulated body (its gap gradient differs from the
+        interpolated normal by ~1e-3, and a tissue-thickness field adds ``∂p/∂t ∇t``). ``"exact"``:
+        the derivative of the residual as computed on every body (the query's ``foot_jacobian``
+        and ``normal_jacobian`` and the body's ``tissue_thickness_gradient``); unsymmetric.
     """
 
     def __init__(
@@ -123,6 +135,7 @@ class NodalContact:
         active: BoolArray | None = None,
         smoothing: float = 0.05,
         predictor_depth: float = 0.0,
+        tangent: ContactTangent = "smoothed",
     ) -> None:
         self.body = body
         self.law = law
@@ -131,6 +144,7 @@ class NodalContact:
         self.kt = float(tangential_stiffness)
         self.smoothing = float(smoothing)
         self.predictor_depth = float(predictor_depth)
+        self.tangent_mode = check_choice(tangent, "tangent", ("smoothed", "exact"))
         self.active = np.ones(len(self.area), dtype=bool) if active is None else np.asarray(active, dtype=bool)
         self.anchor: FloatArray | None = None
         #: (n,) frozen Coulomb limits ``μ A p̄`` [N], or None for the true limit ``μ A p(x)``
@@ -160,6 +174,28 @@ class NodalContact:
         t = getter(query)
         return None if t is None else np.asarray(t, dtype=float)
 
+    def _normal_force_gradient(self, q: SurfaceQuery, thick: FloatArray | None, dp: FloatArray, a: FloatArray
+                               ) -> FloatArray:
+        """(n, 3) ``∂(A p)/∂x`` [N/m]: ``A (∂p/∂g ∇g + ∂p/∂t ∇t)``, with the gap gradient of a smoothed
+        surface (``foot_jacobian``; else ``∇g = n``) and, on a body with a tissue-thickness field, the
+        thickness carried by the foot (``∂p/∂t`` by central differences of the law in ``t``)."""
+        grad = q.normal
+        if q.foot_jacobian is not None:
+            fg = q.foot_jacobian[:, 2, :]
+            regular: BoolArray = np.asarray(np.isfinite(fg).all(axis=1))
+            grad = np.where(regular[:, None], fg, q.normal)
+        out = (a * dp)[:, None] * grad
+        getter = getattr(self.body, "tissue_thickness_gradient", None)
+        if thick is not None and getter is not None:
+            dt = getter(q)
+            if dt is not None:
+                h = 1e-6 * np.maximum(np.abs(thick), 1e-6)
+                _, p_hi, _ = self.law.evaluate(q.gap, thick + h)
+                _, p_lo, _ = self.law.evaluate(q.gap, np.maximum(thick - h, 0.0))
+                dpdt = (p_hi - p_lo) / (thick + h - np.maximum(thick - h, 0.0))
+                out = out + (a * dpdt)[:, None] * dt
+        return np.asarray(out)
+
     def reset_anchors(self, x: FloatArray) -> None:
         """Stick every node where it is (start of a solve)."""
         self.anchor = np.array(x, dtype=float)
@@ -169,19 +205,38 @@ class NodalContact:
         n = len(x)
         q = self._query(x)
         g, nrm = q.gap, q.normal
-        phi, p, dp = self.law.evaluate(g, self.thickness(q))
+        thick = self.thickness(q)
+        phi, p, dp = self.law.evaluate(g, thick)
         a = self.area * self.active
         fn = a * p  # (n,) normal force magnitude [N]
         res = -(fn[:, None] * nrm)
         energy = float(np.sum(a * phi))
         hess = q.hessian
+        exact = self.tangent_mode == "exact"
+        # ∂n/∂x: the Hessian of an exact signed distance; with the exact tangent on a smoothed surface,
+        # the (unsymmetric) derivative of its interpolated normal
+        jn = q.normal_jacobian if exact and q.normal_jacobian is not None else hess
         blocks = np.zeros((n, 3, 3))
-        if tangent:
+        dfn = np.zeros((n, 3))  # ∂(A p)/∂x (n, 3) [N/m] (the exact tangent)
+        if tangent and exact:
+            dfn = self._normal_force_gradient(q, thick, dp, a)
+            dfn_t = dfn
+            if stick_predictor and self.predictor_depth > 0.0:
+                _, _, dp_pred = self.law.evaluate(np.minimum(g, -self.predictor_depth), thick)
+                stiffer = (g <= 0.0) & (dp_pred < dp)
+                if np.any(stiffer):
+                    dfn_t = dfn.copy()
+                    dfn_t[stiffer] = (a * dp_pred)[stiffer][:, None] * nrm[stiffer]
+            # the residual −A p n: its derivative −n ⊗ ∂(A p)/∂x − A p ∂n/∂x
+            blocks -= nrm[:, :, None] * dfn_t[:, None, :]
+            if jn is not None:
+                blocks -= fn[:, None, None] * jn
+        elif tangent:
             dpt = dp
             if stick_predictor and self.predictor_depth > 0.0:
                 # first iteration of a step: nodes on the surface get the stiffness of a slight
                 # indentation, so a band laid on the body without pressure is not free to lift off
-                _, _, dp_pred = self.law.evaluate(np.minimum(g, -self.predictor_depth), self.thickness(q))
+                _, _, dp_pred = self.law.evaluate(np.minimum(g, -self.predictor_depth), thick)
                 dpt = np.where(g <= 0.0, np.minimum(dp, dp_pred), dp)
             blocks -= (a * dpt)[:, None, None] * nrm[:, :, None] * nrm[:, None, :]
             if hess is not None:
@@ -216,8 +271,12 @@ class NodalContact:
             if tangent:
                 eye = np.eye(3)
                 proj = eye[None] - nrm[:, :, None] * nrm[:, None, :]
+                # s = d − (d·n) n:  ∂s/∂x = I − n ⊗ (n + (∂n/∂x)ᵀ d) − (d·n) ∂n/∂x
                 ds = proj.copy()
-                if hess is not None:
+                if exact and jn is not None:
+                    jd = np.einsum("ikj,ik->ij", jn, d)
+                    ds -= dn[:, None, None] * jn + nrm[:, :, None] * jd[:, None, :]
+                elif hess is not None:
                     hd = np.einsum("ijk,ik->ij", hess, d)
                     ds -= dn[:, None, None] * hess + nrm[:, :, None] * hd[:, None, :]
                 use_stick = stick | (touching & stick_predictor) | (touching & (smag == 0.0))
@@ -227,7 +286,9 @@ class NodalContact:
                     # f = −m ŝ, m = L φ(r), r = k_t A |s| / L:
                     # ∂m/∂x = (φ − r φ') ∂L/∂x + φ' k_t A ŝᵀ ∂s/∂x;  −∂f/∂x = ŝ ⊗ ∂m/∂x + m (I − ŝŝ)/|s| ∂s/∂x
                     sh = shat[sl]
-                    if frozen is None:
+                    if frozen is None and exact:
+                        dlim = self.friction * dfn[sl]
+                    elif frozen is None:
                         dlim = (self.friction * a * dp)[sl][:, None] * nrm[sl]
                     else:  # a frozen limit does not move with x
                         dlim = np.zeros((int(np.count_nonzero(sl)), 3))
