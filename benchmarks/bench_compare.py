@@ -10,10 +10,13 @@ mirror asymmetry of the standing solves (the torso and the belt are mirror-symme
 and of their pressures relative to the peak pressure).
 
     python benchmarks/bench_compare.py [--quick] [--jobs 1] [--baseline PATH] [--write-baseline]
+        [--residual-stiffness K] [--wrinkle-smoothing DELTA]
 
-``--write-baseline`` stores this run as the baseline (a JSON file: per-solve status, iterations,
-seconds and the five summary metrics, the scheme means, the asymmetries, and the machine, commit
-and package version it was measured on). The default baseline is
+``--residual-stiffness`` / ``--wrinkle-smoothing`` rebuild the designs' fabric laws with another
+tension-field regularisation (the sensitivity table of docs/guide/metrics.md); their changes are then
+measured against the baseline of the reference laws. ``--write-baseline`` stores this run as the
+baseline (a JSON file: per-solve status, iterations, seconds and the five summary metrics, the scheme
+means, the asymmetries, and the machine, commit and package version it was measured on). The default baseline is
 ``benchmarks/baseline_compare_0.2.json`` (``..._quick.json`` with ``--quick``). Timings on a
 shared machine vary: compare the ratios, and rerun the baseline in the same session when the
 figures matter.
@@ -213,8 +216,38 @@ def mirror_asymmetry(result: Any, loop_length: float) -> dict[str, float]:
             "pressure": float(np.max(np.abs(p - p[partner])) / max(float(p.max()), 1e-300))}
 
 
-def measure(*, quick: bool, jobs: int, postures: list[str], linear_solver: str | None) -> Run:
-    """Run the comparison the way ``supportfem compare`` does and collect the figures."""
+def with_regularisation(designs: dict[str, Any], *, residual_stiffness: float | None = None,
+                        wrinkle_smoothing: float | None = None) -> dict[str, Any]:
+    """``designs`` (name -> :class:`~supportfem.BeltDesign`) with their fabric laws rebuilt with another
+    ``residual_stiffness`` ``k`` and/or ``wrinkle_smoothing`` ``δ`` (``None``: the law's own); the tensile
+    curves, Poisson ratios, shear and orientation are the law's. For the sensitivity of the metrics
+    to the tension-field regularisation (docs/guide/metrics.md)."""
+    from dataclasses import replace
+
+    from supportfem.materials.membrane import IsotropicCurveLaw
+    from supportfem.materials.orthotropic import OrthotropicCurveLaw
+
+    out = {}
+    for name, design in designs.items():
+        law = design.fabric.law
+        k = law.residual_stiffness if residual_stiffness is None else residual_stiffness
+        d = law.wrinkle_smoothing if wrinkle_smoothing is None else wrinkle_smoothing
+        if isinstance(law, OrthotropicCurveLaw):
+            new: Any = OrthotropicCurveLaw(law.wale, law.course, shear=law.shear, poisson=law.poisson,
+                                           orientation=law.orientation, residual_stiffness=k, wrinkle_smoothing=d)
+        elif isinstance(law, IsotropicCurveLaw):
+            new = IsotropicCurveLaw(law.curve, poisson=law.poisson, residual_stiffness=k, wrinkle_smoothing=d)
+        else:
+            raise TypeError(f"design {name!r}: a fabric law with a tension-field regularisation "
+                            f"(OrthotropicCurveLaw or IsotropicCurveLaw), got {type(law).__name__}")
+        out[name] = replace(design, fabric=replace(design.fabric, law=new))
+    return out
+
+
+def measure(*, quick: bool, jobs: int, postures: list[str], linear_solver: str | None,
+            residual_stiffness: float | None = None, wrinkle_smoothing: float | None = None) -> Run:
+    """Run the comparison the way ``supportfem compare`` does and collect the figures (the fabric laws
+    with another regularisation if ``residual_stiffness`` / ``wrinkle_smoothing`` are given)."""
     from supportfem._version import __version__
     from supportfem.cli import _parser
     from supportfem.cli.options import _settings, _torso_and_designs
@@ -226,6 +259,9 @@ def measure(*, quick: bool, jobs: int, postures: list[str], linear_solver: str |
     args = _parser().parse_args(argv)
     s = _settings(args)
     torso, designs = _torso_and_designs(args, s["resolution"])
+    if residual_stiffness is not None or wrinkle_smoothing is not None:
+        designs = with_regularisation(designs, residual_stiffness=residual_stiffness,
+                                      wrinkle_smoothing=wrinkle_smoothing)
     options = {} if linear_solver is None else {"linear_solver": linear_solver}
     machine = _machine()
     pool = "serial" if jobs == 1 else process_pool(jobs)
@@ -256,6 +292,10 @@ def measure(*, quick: bool, jobs: int, postures: list[str], linear_solver: str |
     means = {row["scheme"]: {m: float(row[m]) for m in METRICS} for row in table.summary()}
     settings = {"quick": quick, "element_size": s["element_size"], "resolution": s["resolution"],
                 "postures": postures, "jobs": jobs, "linear_solver": linear_solver or "default"}
+    if residual_stiffness is not None:
+        settings["residual_stiffness"] = residual_stiffness
+    if wrinkle_smoothing is not None:
+        settings["wrinkle_smoothing"] = wrinkle_smoothing
     return Run(settings=settings, solves=solves, means=means, asymmetry=asym, total_seconds=total, machine=machine,
                commit=_commit(), version=__version__, measured=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
 
@@ -343,9 +383,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--linear-solver", default=None, help="passed to every solve (default: the solver's)")
     parser.add_argument("--baseline", type=Path, default=None, help="baseline JSON (default: see above)")
     parser.add_argument("--write-baseline", action="store_true", help="store this run as the baseline")
+    parser.add_argument("--residual-stiffness", type=float, default=None, metavar="K",
+                        help="rebuild the fabric laws with this residual stiffness (default: theirs, 1e-3)")
+    parser.add_argument("--wrinkle-smoothing", type=float, default=None, metavar="DELTA",
+                        help="rebuild the fabric laws with this wrinkle smoothing (default: theirs, 1e-3)")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be at least 1. Got {args.jobs}.")
+    regularised = args.residual_stiffness is not None or args.wrinkle_smoothing is not None
+    if regularised and args.write_baseline:
+        parser.error("--write-baseline stores the reference laws' run: not with --residual-stiffness or "
+                     "--wrinkle-smoothing")
     path = args.baseline or default_baseline(args.quick)
     base = None
     if not args.write_baseline:
@@ -357,7 +405,8 @@ def main(argv: list[str] | None = None) -> int:
     import supportfem
 
     print(f"supportfem {supportfem.__version__} from {Path(supportfem.__file__).parent}", flush=True)
-    run = measure(quick=args.quick, jobs=args.jobs, postures=postures, linear_solver=args.linear_solver)
+    run = measure(quick=args.quick, jobs=args.jobs, postures=postures, linear_solver=args.linear_solver,
+                  residual_stiffness=args.residual_stiffness, wrinkle_smoothing=args.wrinkle_smoothing)
     print(f"this run: commit {run.commit}, {run.measured}, load average at start {run.machine['loadavg_at_start']}")
     print(report(run, base))
     if args.write_baseline:

@@ -101,3 +101,24 @@ def test_committed_baselines_parse(bench: ModuleType) -> None:
         assert {s.scheme for s in run.solves} == set(run.means) and len(run.means) == 4
         assert all(set(s.metrics) == set(bench.METRICS) for s in run.solves)
         assert run.commit and run.machine.get("cpus")
+
+
+def test_regularisation_rebuilds_only_the_tension_field_parameters(bench: ModuleType) -> None:
+    import numpy as np
+
+    import supportfem as sf
+    from supportfem.study.compare import default_designs
+
+    designs = default_designs(sf.PregnantTorso(30.0, 1.63, 65.0, resolution=0.02))
+    out = bench.with_regularisation(designs, residual_stiffness=1e-2)
+    assert out.keys() == designs.keys()
+    c = np.array([[1.21, 0.35, 0.0], [1.1, 1.05, 0.02], [0.9, 0.95, 0.0]])  # wrinkled, taut, slack
+    for name, design in designs.items():
+        old, new = design.fabric.law, out[name].fabric.law
+        assert (new.residual_stiffness, new.wrinkle_smoothing) == (1e-2, old.wrinkle_smoothing)
+        assert out[name].fabric.name == design.fabric.name and out[name].pattern is design.pattern
+        w_old, w_new = old.energy_derivatives(c)[0], new.energy_derivatives(c)[0]
+        assert w_new[1] == w_old[1]  # a taut state: the same energy
+        assert w_new[0] > w_old[0]  # a wrinkled one keeps more of its compression energy
+    same = bench.with_regularisation(designs)
+    assert all(same[n].fabric.law.residual_stiffness == designs[n].fabric.law.residual_stiffness for n in designs)
