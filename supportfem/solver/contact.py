@@ -190,9 +190,10 @@ class NodalContact:
             dt = getter(q)
             if dt is not None:
                 h = 1e-6 * np.maximum(np.abs(thick), 1e-6)
-                _, p_hi, _ = self.law.evaluate(q.gap, thick + h)
-                _, p_lo, _ = self.law.evaluate(q.gap, np.maximum(thick - h, 0.0))
-                dpdt = (p_hi - p_lo) / (thick + h - np.maximum(thick - h, 0.0))
+                t_hi, t_lo = thick + h, np.maximum(thick - h, 0.0)
+                _, p_hi, _ = self.law.evaluate(q.gap, t_hi)
+                _, p_lo, _ = self.law.evaluate(q.gap, t_lo)
+                dpdt = (p_hi - p_lo) / (t_hi - t_lo)
                 out = out + (a * dpdt)[:, None] * dt
         return np.asarray(out)
 
@@ -217,7 +218,7 @@ class NodalContact:
         # the (unsymmetric) derivative of its interpolated normal
         jn = q.normal_jacobian if exact and q.normal_jacobian is not None else hess
         blocks = np.zeros((n, 3, 3))
-        dfn = np.zeros((n, 3))  # ∂(A p)/∂x (n, 3) [N/m] (the exact tangent)
+        dfn: FloatArray | None = None  # ∂(A p)/∂x (n, 3) [N/m], for the exact tangent
         if tangent and exact:
             dfn = self._normal_force_gradient(q, thick, dp, a)
             dfn_t = dfn
@@ -286,7 +287,7 @@ class NodalContact:
                     # f = −m ŝ, m = L φ(r), r = k_t A |s| / L:
                     # ∂m/∂x = (φ − r φ') ∂L/∂x + φ' k_t A ŝᵀ ∂s/∂x;  −∂f/∂x = ŝ ⊗ ∂m/∂x + m (I − ŝŝ)/|s| ∂s/∂x
                     sh = shat[sl]
-                    if frozen is None and exact:
+                    if frozen is None and dfn is not None:  # the exact tangent
                         dlim = self.friction * dfn[sl]
                     elif frozen is None:
                         dlim = (self.friction * a * dp)[sl][:, None] * nrm[sl]
